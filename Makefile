@@ -1,0 +1,63 @@
+# stereorig: `make demo` and `make test` each set everything up from a fresh clone (Debian 12, root).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+VPY := $(VENV)/bin/python
+BUILD := build/wheel
+JOBS ?= 2
+export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
+export CCACHE_DIR ?= $(CURDIR)/build/ccache
+
+.PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan demo bench clean
+
+deps:
+	./scripts/install-deps.sh
+
+# The venv carries the build tools too, so the wheel builds without isolation into a persistent,
+# incremental build dir ($(BUILD)): editing one .cpp rebuilds in seconds.
+$(VENV)/.stamp: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy \
+	  pytest hypothesis pyyaml mypy pybind11-stubgen
+	touch $@
+
+venv: deps $(VENV)/.stamp
+
+build: venv
+	$(VPY) -m pip install -q --no-build-isolation --no-deps \
+	  -C build-dir=$(BUILD) -C cmake.define.STEREORIG_BUILD_TESTS=ON .
+
+test: build test-cpp test-python test-examples test-stubs
+	@echo "make test: all suites passed"
+
+test-cpp: build
+	$(VENV)/bin/ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+test-python: build
+	cd tests && ../$(VPY) -m pytest -q
+
+# A C++ app built against the installed package (find_package(stereorig CONFIG)), then run.
+test-examples: build
+	$(VPY) scripts/build_cpp_example.py
+
+test-stubs: build
+	$(VPY) scripts/check_stubs.py
+
+# AddressSanitizer + UBSan on the C++ unit tests (separate build dir).
+test-asan: deps venv
+	$(VENV)/bin/cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DSTEREORIG_SANITIZE=ON -DSTEREORIG_BUILD_PYTHON=OFF -DSTEREORIG_BUILD_TESTS=ON \
+	  -DCMAKE_MAKE_PROGRAM=$(CURDIR)/$(VENV)/bin/ninja
+	$(VENV)/bin/cmake --build build/asan -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  $(VENV)/bin/ctest --test-dir build/asan --output-on-failure -j $(JOBS)
+
+demo: build
+	$(VPY) -m stereorig.demo --out out/demo
+
+bench: build
+	@for b in benchmarks/*.py; do echo "== $$b"; $(VPY) $$b || exit 1; done
+
+clean:
+	rm -rf build $(VENV) out

@@ -1,0 +1,21 @@
+# The Python extension stereorig._core: one translation unit per C++ module, linked to the core library.
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)  # before pybind11 (known trap)
+find_package(pybind11 2.12 CONFIG REQUIRED)
+
+pybind11_add_module(_core MODULE
+  module.cpp
+  errors.cpp
+  arrays.cpp
+  camera.cpp
+  io.cpp
+  image.cpp
+)
+target_link_libraries(_core PRIVATE stereorig)
+target_compile_definitions(_core PRIVATE STEREORIG_VERSION_INFO="${PROJECT_VERSION}")
+if(SKBUILD)
+  # The wheel holds lib/libstereorig.so beside the package.
+  set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/lib")
+  install(TARGETS _core LIBRARY DESTINATION "${STEREORIG_PKG_DIR}")
+else()
+  set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../../..:${CMAKE_INSTALL_PREFIX}/${STEREORIG_INSTALL_LIBDIR}")
+endif()

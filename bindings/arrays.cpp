@@ -1,0 +1,181 @@
+#include "arrays.h"
+
+#include <string>
+
+namespace stereorig::py_bindings {
+namespace {
+
+std::string ShapeOf(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// The object as a numpy array of a real (bool excluded) dtype, else TypeError.
+py::array AsRealArray(py::handle obj, const char* name) {
+  if (obj.is_none()) throw py::type_error(std::string(name) + ": expected an array of numbers, got None");
+  py::array a;
+  try {
+    a = py::array::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a) {
+    throw py::type_error(std::string(name) + ": expected an array of numbers, got " +
+                         std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
+  }
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    throw py::type_error(std::string(name) + ": expected a real numeric dtype, got " +
+                         std::string(py::str(a.dtype())));
+  }
+  return a;
+}
+
+void RequireFinite(const double* p, std::size_t n, const char* name) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(p[i])) throw py::value_error(std::string(name) + ": values must be finite (found NaN or inf)");
+  }
+}
+
+}  // namespace
+
+DoubleArray AsPoints(py::handle obj, const char* name, int k, bool* single) {
+  py::array a = AsRealArray(obj, name);
+  const bool is_single = a.ndim() == 1 && a.shape(0) == k;
+  if (!(is_single || (a.ndim() == 2 && a.shape(1) == k))) {
+    throw py::value_error(std::string(name) + ": expected shape (N, " + std::to_string(k) + ") or (" +
+                          std::to_string(k) + ",), got " + ShapeOf(a));
+  }
+  if (single) *single = is_single;
+  return DoubleArray::ensure(a);
+}
+
+Eigen::MatrixXd AsMatrix(py::handle obj, const char* name, int rows, int cols) {
+  py::array a = AsRealArray(obj, name);
+  if (a.ndim() != 2 || a.shape(0) != rows || a.shape(1) != cols) {
+    throw py::value_error(std::string(name) + ": expected shape (" + std::to_string(rows) + ", " +
+                          std::to_string(cols) + "), got " + ShapeOf(a));
+  }
+  DoubleArray d = DoubleArray::ensure(a);
+  RequireFinite(d.data(), d.size(), name);
+  Eigen::MatrixXd m(rows, cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) m(r, c) = d.at(r, c);
+  return m;
+}
+
+Eigen::Matrix3d AsMatrix3(py::handle obj, const char* name) { return AsMatrix(obj, name, 3, 3); }
+
+Matrix34d AsProjection(py::handle obj, const char* name) {
+  py::array a = AsRealArray(obj, name);
+  Matrix34d P = Matrix34d::Zero();
+  if (a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 3) {
+    P.leftCols<3>() = AsMatrix(a, name, 3, 3);
+  } else if (a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 4) {
+    P = AsMatrix(a, name, 3, 4);
+  } else {
+    throw py::value_error(std::string(name) + ": expected shape (3, 3) or (3, 4), got " + ShapeOf(a));
+  }
+  return P;
+}
+
+std::vector<double> AsVector(py::handle obj, const char* name) {
+  py::array a = AsRealArray(obj, name);
+  if (a.ndim() > 1) {
+    py::ssize_t nontrivial = 0;
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) nontrivial += a.shape(i) > 1;
+    if (nontrivial > 1) throw py::value_error(std::string(name) + ": expected a 1-D sequence, got shape " + ShapeOf(a));
+  }
+  DoubleArray d = DoubleArray::ensure(a);
+  RequireFinite(d.data(), d.size(), name);
+  return {d.data(), d.data() + d.size()};
+}
+
+Eigen::Vector3d AsVector3(py::handle obj, const char* name) {
+  const std::vector<double> v = AsVector(obj, name);
+  if (v.size() != 3) throw py::value_error(std::string(name) + ": expected 3 values, got " + std::to_string(v.size()));
+  return {v[0], v[1], v[2]};
+}
+
+cv::Size AsSize(py::handle obj, const char* name) {
+  if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj) || py::len(obj) != 2) {
+    throw py::type_error(std::string(name) + ": expected (width, height)");
+  }
+  py::sequence s = py::reinterpret_borrow<py::sequence>(obj);
+  int wh[2];
+  for (int i = 0; i < 2; ++i) {
+    py::handle v = s[i];
+    if (!py::isinstance<py::int_>(v) && !(py::isinstance<py::array>(v) && py::array(py::reinterpret_borrow<py::array>(v)).dtype().kind() == 'i')) {
+      throw py::type_error(std::string(name) + ": expected (width, height) as integers");
+    }
+    const long long x = py::cast<long long>(v);
+    if (x < 0 || x > (1 << 20)) throw py::value_error(std::string(name) + ": width and height must be in [0, 2^20]");
+    wh[i] = static_cast<int>(x);
+  }
+  return {wh[0], wh[1]};
+}
+
+cv::Mat AsImage(py::handle obj, const char* name, py::object* keep_alive) {
+  py::array a;
+  try {
+    a = py::array::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || obj.is_none()) throw py::type_error(std::string(name) + ": expected a numpy image array");
+  int depth;
+  const auto dt = a.dtype();
+  if (dt.is(py::dtype::of<uint8_t>())) {
+    depth = CV_8U;
+  } else if (dt.is(py::dtype::of<uint16_t>())) {
+    depth = CV_16U;
+  } else if (dt.is(py::dtype::of<float>())) {
+    depth = CV_32F;
+  } else {
+    throw py::type_error(std::string(name) + ": expected dtype uint8, uint16 or float32, got " +
+                         std::string(py::str(dt)));
+  }
+  const py::ssize_t channels = a.ndim() == 3 ? a.shape(2) : 1;
+  if (!(a.ndim() == 2 || (a.ndim() == 3 && (channels == 1 || channels == 3 || channels == 4)))) {
+    throw py::value_error(std::string(name) + ": expected shape (H, W) or (H, W, C) with C in 1, 3, 4, got " +
+                          ShapeOf(a));
+  }
+  if (a.shape(0) < 1 || a.shape(1) < 1) throw py::value_error(std::string(name) + ": image is empty " + ShapeOf(a));
+  const py::ssize_t item = a.itemsize();
+  const bool rows_contiguous = a.strides(1) == item * channels && (a.ndim() == 2 || a.strides(2) == item) &&
+                               a.strides(0) >= a.shape(1) * item * channels && a.strides(0) % item == 0;
+  if (!rows_contiguous) a = py::array::ensure(a, py::array::c_style);  // documented copy
+  *keep_alive = a;
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)),
+                 CV_MAKETYPE(depth, static_cast<int>(channels)), const_cast<void*>(a.data()),
+                 static_cast<size_t>(a.strides(0)));
+}
+
+py::array ToArray(const cv::Mat& mat) {
+  py::dtype dt;
+  switch (mat.depth()) {
+    case CV_8U: dt = py::dtype::of<uint8_t>(); break;
+    case CV_16U: dt = py::dtype::of<uint16_t>(); break;
+    case CV_16S: dt = py::dtype::of<int16_t>(); break;
+    case CV_32S: dt = py::dtype::of<int32_t>(); break;
+    case CV_32F: dt = py::dtype::of<float>(); break;
+    case CV_64F: dt = py::dtype::of<double>(); break;
+    default: throw std::runtime_error("ToArray: unsupported cv::Mat depth");
+  }
+  auto* owner = new cv::Mat(mat);  // shares the buffer; freed with the array
+  py::capsule base(owner, [](void* p) { delete static_cast<cv::Mat*>(p); });
+  const py::ssize_t item = static_cast<py::ssize_t>(mat.elemSize1());
+  std::vector<py::ssize_t> shape{mat.rows, mat.cols}, strides{static_cast<py::ssize_t>(mat.step[0]),
+                                                             static_cast<py::ssize_t>(mat.elemSize())};
+  if (mat.channels() > 1) {
+    shape.push_back(mat.channels());
+    strides.push_back(item);
+  }
+  return py::array(dt, shape, strides, owner->data, base);
+}
+
+DoubleArray NewPoints(std::size_t n, int k, bool single) {
+  if (single) return DoubleArray(std::vector<py::ssize_t>{k});
+  return DoubleArray(std::vector<py::ssize_t>{static_cast<py::ssize_t>(n), k});
+}
+
+}  // namespace stereorig::py_bindings

@@ -1,0 +1,42 @@
+#pragma once
+// numpy <-> C++ conversions with argument checking. Every check raises TypeError (wrong kind of object
+// or dtype) or ValueError (wrong shape, non-finite values) naming the Python argument.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "stereorig/camera/camera_model.h"
+
+namespace stereorig::py_bindings {
+
+namespace py = pybind11;
+using DoubleArray = py::array_t<double, py::array::c_style>;
+
+// (N, k) points or one (k,) point, any real dtype, as a C-contiguous float64 array (copied when it is not
+// one already). `single` tells whether a (k,) vector was given, so results can keep that shape.
+DoubleArray AsPoints(py::handle obj, const char* name, int k, bool* single = nullptr);
+// A (rows, cols) real matrix as Eigen, finite.
+Eigen::MatrixXd AsMatrix(py::handle obj, const char* name, int rows, int cols);
+Eigen::Matrix3d AsMatrix3(py::handle obj, const char* name);
+// 3x3 or 3x4 (a 3x3 gets a zero 4th column).
+Matrix34d AsProjection(py::handle obj, const char* name);
+// A sequence of real numbers.
+std::vector<double> AsVector(py::handle obj, const char* name);
+// Exactly 3 real numbers in any 1-D-like shape ((3,), (3, 1), (1, 3)).
+Eigen::Vector3d AsVector3(py::handle obj, const char* name);
+// (width, height) with positive ints.
+cv::Size AsSize(py::handle obj, const char* name);
+
+// An H x W or H x W x C (C = 1, 3, 4) uint8 / uint16 / float32 image as a cv::Mat header over the
+// numpy buffer (no copy) when each row is contiguous; other layouts are copied first.
+// The returned Mat borrows the memory of `keep_alive`, which the caller must hold while it is used.
+cv::Mat AsImage(py::handle obj, const char* name, py::object* keep_alive);
+// Hands a Mat's buffer to numpy without copying (the array owns a reference to the Mat's data).
+py::array ToArray(const cv::Mat& mat);
+
+// A new (n, k) float64 array, or (k,) when single.
+DoubleArray NewPoints(std::size_t n, int k, bool single);
+
+}  // namespace stereorig::py_bindings

@@ -1,0 +1,14 @@
+// stereorig._core: the compiled half of the Python package (the facade is python/stereorig/).
+#include "errors.h"
+#include "modules.h"
+#include "stereorig/version.h"
+
+PYBIND11_MODULE(_core, m) {
+  namespace b = stereorig::py_bindings;
+  m.doc() = "stereorig C++ core";
+  m.attr("__version__") = STEREORIG_VERSION;
+  b::init_errors(m);
+  b::init_camera(m);
+  b::init_io(m);
+  b::init_image(m);
+}

@@ -1,0 +1,9 @@
+#pragma once
+// One init function per C++ module; each lives in its own translation unit (bindings/<module>.cpp).
+#include <pybind11/pybind11.h>
+
+namespace stereorig::py_bindings {
+void init_camera(pybind11::module_& m);
+void init_io(pybind11::module_& m);
+void init_image(pybind11::module_& m);
+}  // namespace stereorig::py_bindings

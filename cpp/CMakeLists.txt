@@ -1,0 +1,38 @@
+# The core library: every C++ layer compiles into libstereorig.so.
+configure_file(include/stereorig/version.h.in "${CMAKE_CURRENT_BINARY_DIR}/include/stereorig/version.h" @ONLY)
+
+add_library(stereorig SHARED
+  src/core/error.cpp
+  src/camera/models.cpp
+  src/camera/camera_model.cpp
+  src/camera/rotation.cpp
+  src/camera/undistort.cpp
+  src/camera/io.cpp
+  src/camera/io_ros.cpp
+  src/camera/io_opencv.cpp
+  src/camera/io_kalibr.cpp
+  src/image/image_io.cpp
+)
+add_library(stereorig::stereorig ALIAS stereorig)
+target_include_directories(stereorig PUBLIC
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>"
+  "$<INSTALL_INTERFACE:${STEREORIG_INSTALL_INCLUDEDIR}>")
+target_compile_options(stereorig PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(stereorig
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
+  PRIVATE opencv_imgcodecs opencv_calib3d yaml-cpp)
+set_target_properties(stereorig PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+
+install(TARGETS stereorig EXPORT stereorigTargets
+  LIBRARY DESTINATION "${STEREORIG_INSTALL_LIBDIR}"
+  ARCHIVE DESTINATION "${STEREORIG_INSTALL_LIBDIR}"
+  RUNTIME DESTINATION "${STEREORIG_INSTALL_BINDIR}")
+install(DIRECTORY include/stereorig DESTINATION "${STEREORIG_INSTALL_INCLUDEDIR}" FILES_MATCHING PATTERN "*.h")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/stereorig/version.h"
+        DESTINATION "${STEREORIG_INSTALL_INCLUDEDIR}/stereorig")
+
+if(STEREORIG_BUILD_TESTS)
+  add_subdirectory(tests)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,245 @@
+#include "stereorig/camera/camera_model.h"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+#include "autodiff.h"
+
+#include "stereorig/core/error.h"
+
+namespace stereorig {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kMaxParams = 4 + 8;
+
+bool AllFinite(const std::vector<double>& v) {
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+// Newton's method for Distort(x, y) = (xd, yd) on the normalized plane. The 2x2 Jacobian comes from
+// forward-mode autodiff of the model's own Distort, so every model inverts the same way.
+template <typename Model>
+bool UndistortNormalized(const double* dist, double xd, double yd, double* x_out, double* y_out) {
+  if (Model::kNumDist == 0) {
+    *x_out = xd;
+    *y_out = yd;
+    return true;
+  }
+  using Dual = Eigen::AutoDiffScalar<Eigen::Vector2d>;
+  Dual d[Model::kNumDist > 0 ? Model::kNumDist : 1];
+  for (int i = 0; i < Model::kNumDist; ++i) d[i] = Dual(dist[i]);
+
+  const double tol = 1e-14 * (1.0 + std::hypot(xd, yd));
+  double x = xd, y = yd;
+  auto residual = [&](double px, double py, Eigen::Matrix2d* J) {
+    Dual X(px, 2, 0), Y(py, 2, 1), XD, YD;
+    Model::Distort(d, X, Y, &XD, &YD);
+    if (J) {
+      J->row(0) = XD.derivatives().transpose();
+      J->row(1) = YD.derivatives().transpose();
+    }
+    return Eigen::Vector2d(XD.value() - xd, YD.value() - yd);
+  };
+  Eigen::Matrix2d J;
+  Eigen::Vector2d r = residual(x, y, &J);
+  for (int iter = 0; iter < 100; ++iter) {
+    if (!r.allFinite()) return false;
+    if (r.norm() <= tol) break;
+    const double det = J.determinant();
+    if (!(std::abs(det) > 1e-300)) return false;
+    const Eigen::Vector2d step = J.inverse() * r;
+    // Backtracking keeps Newton from jumping across a fold of strong distortion.
+    double lambda = 1.0;
+    Eigen::Matrix2d J_new;
+    Eigen::Vector2d r_new;
+    for (int k = 0; k < 30; ++k) {
+      r_new = residual(x - lambda * step[0], y - lambda * step[1], &J_new);
+      if (r_new.allFinite() && r_new.norm() < r.norm()) break;
+      lambda *= 0.5;
+    }
+    if (!(r_new.allFinite() && r_new.norm() < r.norm())) {
+      // No descent possible: either converged to rounding noise or stuck.
+      break;
+    }
+    x -= lambda * step[0];
+    y -= lambda * step[1];
+    r = r_new;
+    J = J_new;
+  }
+  // Converged, and on the sheet where the distortion is orientation-preserving (not past a fold), and not past
+  // a second fold where the radial factor turns negative: there the Jacobian is positive again but the solution
+  // lies mirrored through the centre, a ray pointing away from the pixel.
+  if (!(r.norm() <= 1e3 * tol) || !(J.determinant() > 0) || x * xd + y * yd < 0) return false;
+  *x_out = x;
+  *y_out = y;
+  return true;
+}
+
+}  // namespace
+
+CameraModel::CameraModel() = default;
+
+CameraModel::CameraModel(ModelId model, int width, int height, std::vector<double> params)
+    : model_(model), width_(width), height_(height), params_(std::move(params)) {
+  // DispatchModel maps an unknown id to pinhole, so it cannot validate the id; do it here.
+  const int id = static_cast<int>(model);
+  Require(id >= 0 && id <= static_cast<int>(ModelId::kEquidistant), "model", "unknown model id " + std::to_string(id));
+  const int nd = NumDistortion(model);
+  Require(width >= 0 && height >= 0, "size", "width and height must be >= 0");
+  Require(static_cast<int>(params_.size()) == 4 + nd, "params",
+          std::string("model ") + ModelName(model) + " takes " + std::to_string(4 + nd) +
+              " parameters (fx fy cx cy + " + std::to_string(nd) + " distortion), got " +
+              std::to_string(params_.size()));
+  Require(AllFinite(params_), "params", "all parameters must be finite");
+  Require(params_[0] > 0 && params_[1] > 0, "K", "focal lengths fx, fy must be positive");
+}
+
+CameraModel CameraModel::FromK(ModelId model, const Eigen::Matrix3d& K, const std::vector<double>& dist, int width,
+                               int height) {
+  Require(K.allFinite(), "K", "must be finite");
+  Require(K(1, 0) == 0 && K(2, 0) == 0 && K(2, 1) == 0 && K(2, 2) == 1, "K",
+          "expected [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
+  Require(K(0, 1) == 0, "K", "skew K[0,1] must be 0 (no supported model has skew)");
+  const int nd = NumDistortion(model);
+  std::vector<double> d = dist;
+  if (model == ModelId::kPlumbBob && (d.empty() || d.size() == 4)) d.resize(5, 0.0);
+  Require(static_cast<int>(d.size()) == nd, "dist",
+          std::string("model ") + ModelName(model) + " takes " + std::to_string(nd) + " coefficients" +
+              (model == ModelId::kPlumbBob ? " (k1 k2 p1 p2 [k3], or none)" : "") + ", got " +
+              std::to_string(dist.size()));
+  std::vector<double> params{K(0, 0), K(1, 1), K(0, 2), K(1, 2)};
+  params.insert(params.end(), d.begin(), d.end());
+  return CameraModel(model, width, height, std::move(params));
+}
+
+Eigen::Matrix3d CameraModel::K() const {
+  Eigen::Matrix3d K;
+  K << fx(), 0, cx(), 0, fy(), cy(), 0, 0, 1;
+  return K;
+}
+
+void CameraModel::set_rectification(const Eigen::Matrix3d& R) {
+  Require(R.allFinite(), "R", "rectification matrix must be finite");
+  rectification_ = R;
+}
+
+Matrix34d CameraModel::projection() const {
+  if (projection_) return *projection_;
+  Matrix34d P = Matrix34d::Zero();
+  P.leftCols<3>() = K();
+  return P;
+}
+
+void CameraModel::set_projection(const Matrix34d& P) {
+  Require(P.allFinite(), "P", "projection matrix must be finite");
+  projection_ = P;
+}
+
+bool CameraModel::Project(const Eigen::Vector3d& p_cam, Eigen::Vector2d* uv) const {
+  return DispatchModel(model_, [&](auto model) {
+    return ImgFromCam<decltype(model)>(params_.data(), p_cam.data(), uv->data());
+  });
+}
+
+void CameraModel::ProjectMany(const double* points, std::size_t n, double* pixels) const {
+  DispatchModel(model_, [&](auto model) {
+    using Model = decltype(model);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!ImgFromCam<Model>(params_.data(), points + 3 * i, pixels + 2 * i)) {
+        pixels[2 * i] = pixels[2 * i + 1] = kNaN;
+      }
+    }
+    return 0;
+  });
+}
+
+bool CameraModel::ProjectJacobians(const Eigen::Vector3d& p_cam, Eigen::Vector2d* uv,
+                                   Eigen::Matrix<double, 2, 3>* d_point, Eigen::MatrixXd* d_params) const {
+  // One dual number carries the derivatives for 3 point coordinates + up to kMaxParams parameters.
+  constexpr int kMaxDerivs = 3 + kMaxParams;
+  using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<double, kMaxDerivs, 1>>;
+  const int np = num_params();
+  Dual p[3], params[kMaxParams], out[2];
+  for (int i = 0; i < 3; ++i) p[i] = Dual(p_cam[i], kMaxDerivs, i);
+  for (int i = 0; i < np; ++i) params[i] = Dual(params_[i], kMaxDerivs, 3 + i);
+  const bool ok = DispatchModel(model_, [&](auto model) {
+    return ImgFromCam<decltype(model)>(params, p, out);
+  });
+  if (!ok) return false;
+  if (uv) *uv = Eigen::Vector2d(out[0].value(), out[1].value());
+  for (int r = 0; r < 2; ++r) {
+    if (d_point) d_point->row(r) = out[r].derivatives().template head<3>().transpose();
+  }
+  if (d_params) {
+    d_params->resize(2, np);
+    for (int r = 0; r < 2; ++r) d_params->row(r) = out[r].derivatives().segment(3, np).transpose();
+  }
+  return true;
+}
+
+bool CameraModel::Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* ray) const {
+  const double xd = (uv[0] - cx()) / fx();
+  const double yd = (uv[1] - cy()) / fy();
+  double x, y;
+  const bool ok = DispatchModel(model_, [&](auto model) {
+    return UndistortNormalized<decltype(model)>(params_.data() + 4, xd, yd, &x, &y);
+  });
+  if (!ok) return false;
+  *ray = Eigen::Vector3d(x, y, 1.0);
+  return true;
+}
+
+std::size_t CameraModel::UnprojectMany(const double* pixels, std::size_t n, double* rays) const {
+  std::size_t failed = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector3d ray;
+    if (Unproject(Eigen::Vector2d(pixels[2 * i], pixels[2 * i + 1]), &ray)) {
+      Eigen::Map<Eigen::Vector3d>(rays + 3 * i) = ray;
+    } else {
+      rays[3 * i] = rays[3 * i + 1] = rays[3 * i + 2] = kNaN;
+      ++failed;
+    }
+  }
+  return failed;
+}
+
+std::size_t CameraModel::UndistortPoints(const double* pixels, std::size_t n, const Eigen::Matrix3d& R,
+                                         const Matrix34d* P, double* out) const {
+  std::size_t failed = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector3d ray;
+    bool ok = Unproject(Eigen::Vector2d(pixels[2 * i], pixels[2 * i + 1]), &ray);
+    if (ok) {
+      Eigen::Vector3d q = R * ray;
+      // Like OpenCV, only P's left 3x3 applies: the 4th column (ROS's Tx) moves 3D points, not rays.
+      if (P) q = P->leftCols<3>() * q;
+      ok = q[2] != 0 && q.allFinite();
+      if (ok) {
+        out[2 * i] = q[0] / q[2];
+        out[2 * i + 1] = q[1] / q[2];
+      }
+    }
+    if (!ok) {
+      out[2 * i] = out[2 * i + 1] = kNaN;
+      ++failed;
+    }
+  }
+  return failed;
+}
+
+Eigen::Vector2d CameraModel::DistortNormalized(double x, double y) const {
+  const Eigen::Vector3d p(x, y, 1.0);
+  Eigen::Vector2d uv;
+  Project(p, &uv);
+  return uv;
+}
+
+bool CameraModel::operator==(const CameraModel& o) const {
+  return model_ == o.model_ && width_ == o.width_ && height_ == o.height_ && params_ == o.params_ &&
+         rectification_ == o.rectification_ && projection_ == o.projection_ && name == o.name;
+}
+
+}  // namespace stereorig

@@ -1,0 +1,17 @@
+# GoogleTest unit tests; several compare against OpenCV's own C++ functions (an independent implementation).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(stereorig_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE stereorig GTest::gtest_main opencv_calib3d opencv_imgcodecs opencv_imgproc)
+  target_compile_definitions(${name} PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+stereorig_add_test(test_models)
+stereorig_add_test(test_rotation)
+stereorig_add_test(test_undistort)
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/test_io.cpp")
+  stereorig_add_test(test_io)
+endif()

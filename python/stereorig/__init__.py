@@ -1,0 +1,81 @@
+"""stereorig: calibrated, rectified, metric depth from cameras, for robots.
+
+numpy in, numpy out. Units: metres, radians, pixels (pixel centres at integer coordinates, as in OpenCV).
+Poses are named by frames: ``b_from_a`` maps points of frame a into frame b (``cam_from_world``).
+"""
+from __future__ import annotations
+
+from stereorig._core import (
+    CalibrationError,
+    CameraModel,
+    DeviceError,
+    Error,
+    FormatError,
+    InvalidArgumentError,
+    Rigid3,
+    euler_to_matrix,
+    matrix_to_euler,
+    matrix_to_rodrigues,
+    pixel_ray,
+    rodrigues_to_matrix,
+    rotation_x,
+    rotation_y,
+    rotation_z,
+)
+from stereorig._core import __version__
+from stereorig.files import (
+    Calibration,
+    StereoRectification,
+    detect_calibration_format,
+    load_calibration,
+    load_camera,
+    save_calibration,
+    save_camera,
+)
+from stereorig.images import imread, imwrite
+from stereorig.rotations import rodrigues
+
+__all__ = [
+    "__version__",
+    "CameraModel",
+    "Rigid3",
+    "Calibration",
+    "StereoRectification",
+    "Error",
+    "InvalidArgumentError",
+    "FormatError",
+    "CalibrationError",
+    "DeviceError",
+    "load_camera",
+    "save_camera",
+    "load_calibration",
+    "save_calibration",
+    "detect_calibration_format",
+    "imread",
+    "imwrite",
+    "rodrigues",
+    "rodrigues_to_matrix",
+    "matrix_to_rodrigues",
+    "rotation_x",
+    "rotation_y",
+    "rotation_z",
+    "euler_to_matrix",
+    "matrix_to_euler",
+    "pixel_ray",
+    "get_cmake_dir",
+    "get_include_dir",
+]
+
+
+def get_cmake_dir() -> str:
+    """Folder holding ``stereorigConfig.cmake``: pass it as ``-Dstereorig_DIR=...`` to a C++ app's CMake."""
+    import os
+
+    return os.path.join(os.path.dirname(__file__), "lib", "cmake", "stereorig")
+
+
+def get_include_dir() -> str:
+    """Folder of the C++ headers (``#include <stereorig/...>``)."""
+    import os
+
+    return os.path.join(os.path.dirname(__file__), "include")

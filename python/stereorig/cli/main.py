@@ -1,0 +1,67 @@
+"""Entry point of the ``stereorig`` command: argument parsing, dispatch and error reporting.
+
+Exit status: 0 success, 1 runtime error (missing or unreadable file, bad content), 2 usage error
+(unknown option or value), 130 interrupted (Ctrl-C). Errors are one line on stderr, never a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Callable, List, Optional, Sequence
+
+import stereorig
+from stereorig.cli import convert, info, undistort
+from stereorig.cli.errors import PROG, CliError, Parser, describe
+
+Command = Callable[[argparse.Namespace], int]
+
+
+def build_parser() -> Parser:
+    """The parser of the whole command line, one subparser per subcommand."""
+    parser = Parser(prog=PROG, description="Calibrated, rectified, metric depth from cameras, for robots.")
+    parser.add_argument("--version", action="version", version=f"{PROG} {stereorig.__version__}")
+    commands = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", parser_class=Parser)
+    commands.required = True
+    for module in (info, convert, undistort):
+        module.add_parser(commands)
+    return parser
+
+
+def run(argv: Optional[Sequence[str]] = None) -> int:
+    """Parses ``argv`` (default: ``sys.argv[1:]``) and runs the subcommand; errors propagate."""
+    args = build_parser().parse_args(None if argv is None else list(argv))
+    command: Command = args.func
+    return command(args)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Runs the command line and returns its exit status (see the module docstring)."""
+    try:
+        return run(argv)
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:
+        _silence_stdout()
+        return 1
+    except CliError as e:
+        return _fail(describe(e), e.status)
+    except (stereorig.Error, ValueError, OSError) as e:
+        return _fail(describe(e), 1)
+
+
+def _fail(message: str, status: int) -> int:
+    sys.stderr.write(f"{PROG}: error: {message}\n")
+    return status
+
+
+def _silence_stdout() -> None:
+    # The reader went away (`stereorig info f | head`): no "Exception ignored" noise at exit.
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+__all__: List[str] = ["main", "run", "build_parser"]

@@ -1,0 +1,111 @@
+"""``stereorig undistort --camera FILE IMAGE... -o DIR [--gray] [--alpha A]``: undistorted copies of images.
+
+Each IMAGE is undistorted with the camera's model (new_K = K, or optimal_new_K(A) with --alpha), then with
+--gray converted to grey with the ITU-R BT.601 weights (0.299 R + 0.587 G + 0.114 B, rounded half up, in
+numpy), and written to DIR/<name of IMAGE> (same name and extension; DIR is created if needed). An image
+whose size is not the camera's, or an output that would overwrite its input, is an error.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+from typing import List, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+import stereorig
+from stereorig.cli.errors import CliError, Parser, require_file
+from stereorig.cli.progress import Progress
+
+BT601 = (0.299, 0.587, 0.114)
+
+
+def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
+    """Registers ``undistort``."""
+    p = commands.add_parser("undistort", help="undistort images (and convert them to grey)",
+                            description="Writes DIR/<name> for each IMAGE: undistorted with the camera of FILE, "
+                                        "optionally converted to grey (ITU-R BT.601 weights).")
+    p.add_argument("--camera", "-c", required=True, metavar="FILE", help="calibration file of the camera")
+    p.add_argument("--index", type=int, default=0, metavar="N",
+                   help="which camera of FILE (0 = first/left, the default)")
+    p.add_argument("images", nargs="+", metavar="IMAGE", help="images taken by that camera")
+    p.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    p.add_argument("--gray", "--grey", action="store_true", help="write grey images (BT.601 weights)")
+    p.add_argument("--alpha", type=alpha_value, metavar="A", default=None,
+                   help="use optimal_new_K(A) as the new camera matrix: 0 keeps only valid pixels, "
+                        "1 keeps every source pixel (default: keep K)")
+    p.set_defaults(func=run)
+
+
+def alpha_value(text: str) -> float:
+    """argparse type of --alpha: a number in [0, 1]."""
+    try:
+        a = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got '{text}'") from None
+    if not 0.0 <= a <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text}")
+    return a
+
+
+def run(args: argparse.Namespace) -> int:
+    """Undistorts every image of ``args.images``; prints one line per image written."""
+    cam = stereorig.load_camera(require_file(args.camera), args.index)
+    new_K = None if args.alpha is None else cam.optimal_new_K(args.alpha)[0]
+    images: List[str] = [require_file(p) for p in args.images]
+    names = [os.path.basename(p) for p in images]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise CliError(f"several images named {', '.join(repeated)}: their outputs would overwrite each other")
+    os.makedirs(args.out, exist_ok=True)
+    with Progress(len(images)) as progress:
+        for src in images:
+            progress.step(os.path.basename(src))
+            dst = output_path(src, args.out)
+            image = undistort_image(cam, stereorig.imread(src), new_K, gray=args.gray, name=src)
+            stereorig.imwrite(dst, image)
+            progress.clear()
+            print(f"{src} -> {dst} ({describe_image(image)})", flush=True)
+    return 0
+
+
+def undistort_image(cam: stereorig.CameraModel, image: npt.NDArray[np.generic],
+                    new_K: Optional[npt.NDArray[np.float64]] = None, gray: bool = False,
+                    name: str = "image") -> npt.NDArray[np.generic]:
+    """``image`` undistorted (then grey if ``gray``); a :class:`CliError` if its size is not the camera's."""
+    height, width = image.shape[:2]
+    if (width, height) != tuple(cam.size):
+        raise CliError(f"{name}: image is {width} x {height} but the camera is calibrated for "
+                       f"{cam.size[0]} x {cam.size[1]}")
+    out: npt.NDArray[np.generic] = cam.undistort(image, new_K)
+    return to_gray(out) if gray else out
+
+
+def to_gray(image: npt.NDArray[np.generic]) -> npt.NDArray[np.generic]:
+    """BT.601 grey (0.299 R + 0.587 G + 0.114 B, rounded half up) of an RGB(A) image, same dtype; grey as is."""
+    if image.ndim == 2:
+        return image
+    if image.ndim != 3 or image.shape[2] not in (3, 4):
+        raise ValueError(f"expected a grey, RGB or RGBA image, got shape {image.shape}")
+    grey: npt.NDArray[np.float64] = image[..., :3].astype(np.float64) @ np.asarray(BT601)
+    if np.issubdtype(image.dtype, np.integer):
+        limits = np.iinfo(str(image.dtype))
+        grey = np.clip(np.floor(grey + 0.5), limits.min, limits.max)
+    out: npt.NDArray[np.generic] = grey.astype(image.dtype)
+    return out
+
+
+def output_path(src: str, out_dir: str) -> str:
+    """DIR/<basename of src>; a :class:`CliError` if that is ``src`` itself."""
+    dst = os.path.join(out_dir, os.path.basename(src))
+    if os.path.exists(dst) and os.path.samefile(src, dst):
+        raise CliError(f"{dst}: would overwrite the input image; choose another output directory")
+    return dst
+
+
+def describe_image(image: npt.NDArray[np.generic]) -> str:
+    """ "640 x 480 grey uint8" and the like."""
+    height, width = image.shape[:2]
+    kind = "grey" if image.ndim == 2 else {3: "RGB", 4: "RGBA"}.get(image.shape[2], f"{image.shape[2]}-channel")
+    return f"{width} x {height} {kind} {image.dtype}"

@@ -1,0 +1,182 @@
+"""``python -m stereorig.demo --out DIR``: the built-in demonstration, run by ``make demo``.
+
+Uses Debian opencv-doc's sample data: loads left_intrinsics.yml, undistorts left01..left14.jpg (missing ones,
+such as left10, are skipped) into DIR/undistorted/leftNN.png and writes DIR/side_by_side.png (left01
+original | undistorted, with straight reference lines). Each stage is a function of :class:`Demo` listed in
+:data:`STEPS`: later stages (calibration, rectification, depth) are added there.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+import stereorig
+from stereorig.cli.errors import describe
+from stereorig.cli.info import format_camera
+from stereorig.cli.progress import Progress
+
+OPENCV_DATA = Path("/usr/share/doc/opencv-doc/examples/data")
+LEFT_IMAGES = tuple(f"left{i:02d}.jpg" for i in range(1, 15))
+LINE_COLOUR = (255, 32, 32)
+SEPARATOR = 8  # pixels of white between the two halves of the side-by-side image
+
+Image = npt.NDArray[np.generic]  # uint8 here: opencv-doc's images
+
+
+class DemoError(Exception):
+    """A failure the demo reports as one line (missing data, unexpected images)."""
+
+
+@dataclass
+class Demo:
+    """State shared by the steps: where to read and write, and what earlier steps produced."""
+
+    out: Path
+    data: Path = OPENCV_DATA
+    camera: Optional[stereorig.CameraModel] = None
+    originals: Dict[str, Image] = field(default_factory=dict)
+    undistorted: Dict[str, Image] = field(default_factory=dict)
+    written: List[Path] = field(default_factory=list)
+
+    def log(self, message: str = "") -> None:
+        """Prints a line of the demo's report."""
+        print(message, flush=True)
+
+    def write(self, path: Path, image: npt.ArrayLike) -> None:
+        """Writes an image (creating its folder) and records it."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        stereorig.imwrite(path, image)
+        self.written.append(path)
+
+
+def require_data(data: Path, names: Sequence[str] = ("left_intrinsics.yml", "left01.jpg")) -> None:
+    """A :class:`DemoError` telling the user to run ``make deps`` if opencv-doc's files are absent."""
+    missing = [n for n in names if not (data / n).is_file()]
+    if missing:
+        raise DemoError(f"OpenCV sample data not found ({data / missing[0]}): install Debian's opencv-doc "
+                        "with `make deps`")
+
+
+def load_left_camera(demo: Demo) -> None:
+    """Loads left_intrinsics.yml and prints its table."""
+    require_data(demo.data)
+    path = demo.data / "left_intrinsics.yml"
+    demo.camera = stereorig.load_camera(path)
+    demo.log(f"camera: {path}")
+    for line in format_camera(demo.camera, 0):
+        demo.log("  " + line)
+
+
+def undistort_left_images(demo: Demo) -> None:
+    """Undistorts every leftNN.jpg present into out/undistorted/leftNN.png."""
+    cam = _camera(demo)
+    present = [n for n in LEFT_IMAGES if (demo.data / n).is_file()]
+    skipped = [n for n in LEFT_IMAGES if n not in present]
+    with Progress(len(present)) as progress:
+        for name in present:
+            progress.step(name)
+            image = stereorig.imread(demo.data / name, "gray")
+            demo.originals[name] = image
+            demo.undistorted[name] = cam.undistort(image)
+            demo.write(demo.out / "undistorted" / (Path(name).stem + ".png"), demo.undistorted[name])
+    demo.log(f"undistorted {len(present)} images into {demo.out / 'undistorted'}"
+             + (f" (skipped, not in opencv-doc: {', '.join(skipped)})" if skipped else ""))
+
+
+def side_by_side(demo: Demo) -> None:
+    """out/side_by_side.png: left01 original | undistorted, both with the same straight lines drawn."""
+    name = LEFT_IMAGES[0]
+    if name not in demo.undistorted:
+        raise DemoError(f"{name} was not undistorted: it is needed for the side-by-side image")
+    halves = [with_reference_lines(to_rgb(demo.originals[name])), with_reference_lines(to_rgb(demo.undistorted[name]))]
+    height = halves[0].shape[0]
+    gap = np.full((height, SEPARATOR, 3), 255, dtype=np.uint8)
+    path = demo.out / "side_by_side.png"
+    demo.write(path, np.concatenate([halves[0], gap, halves[1]], axis=1))
+    demo.log(f"side by side: {path} ({name} original | undistorted; lines are straight)")
+
+
+STEPS: Tuple[Tuple[str, Callable[[Demo], None]], ...] = (
+    ("camera", load_left_camera),
+    ("undistort", undistort_left_images),
+    ("side by side", side_by_side),
+)
+
+
+def run(out: Path, data: Path = OPENCV_DATA, steps: Sequence[Tuple[str, Callable[[Demo], None]]] = STEPS) -> Demo:
+    """Runs ``steps`` in order and prints the report; returns the final state."""
+    demo = Demo(out=out, data=data)
+    start = time.perf_counter()
+    for title, step in steps:
+        t0 = time.perf_counter()
+        step(demo)
+        demo.log(f"[{title}: {time.perf_counter() - t0:.2f} s]")
+        demo.log()
+    demo.log(f"wrote {len(demo.written)} files:")
+    for path in demo.written:
+        demo.log(f"  {path}")
+    demo.log(f"done in {time.perf_counter() - start:.2f} s")
+    return demo
+
+
+def to_rgb(image: Image) -> Image:
+    """A grey image as RGB (RGB is returned as is)."""
+    return np.repeat(image[:, :, None], 3, axis=2) if image.ndim == 2 else image.copy()
+
+
+def with_reference_lines(image: Image, fractions: Sequence[float] = (0.1, 0.5, 0.9), thickness: int = 2) -> Image:
+    """``image`` (RGB) with horizontal and vertical lines at ``fractions`` of its size, drawn in place."""
+    height, width = image.shape[:2]
+    for f in fractions:
+        y, x = round(f * (height - 1)), round(f * (width - 1))
+        draw_line(image, (0, y), (width - 1, y), LINE_COLOUR, thickness)
+        draw_line(image, (x, 0), (x, height - 1), LINE_COLOUR, thickness)
+    return image
+
+
+def draw_line(image: Image, p0: Tuple[int, int], p1: Tuple[int, int], colour: Tuple[int, int, int],
+              thickness: int = 1) -> None:
+    """Draws the segment p0-p1 (pixel (x, y) ends) into an RGB image, clipped to it."""
+    n = max(abs(p1[0] - p0[0]), abs(p1[1] - p0[1])) + 1
+    xs = np.rint(np.linspace(p0[0], p1[0], n)).astype(np.intp)
+    ys = np.rint(np.linspace(p0[1], p1[1], n)).astype(np.intp)
+    height, width = image.shape[:2]
+    for d in range(-(thickness // 2), thickness - thickness // 2):
+        for x, y in ((xs + d, ys), (xs, ys + d)):
+            keep = (x >= 0) & (x < width) & (y >= 0) & (y < height)
+            image[y[keep], x[keep]] = colour
+
+
+def _camera(demo: Demo) -> stereorig.CameraModel:
+    if demo.camera is None:
+        raise DemoError("no camera loaded: the 'camera' step must run first")
+    return demo.camera
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Command line of the demo; exit status 0, 1 on error, 130 on Ctrl-C."""
+    parser = argparse.ArgumentParser(prog="python -m stereorig.demo", description="The stereorig demo on OpenCV's sample images.")
+    parser.add_argument("--out", type=Path, default=Path("out/demo"), metavar="DIR",
+                        help="output directory (default: out/demo)")
+    parser.add_argument("--data", type=Path, default=OPENCV_DATA, metavar="DIR",
+                        help=f"OpenCV sample data (default: {OPENCV_DATA}, from Debian's opencv-doc)")
+    args = parser.parse_args(argv)
+    try:
+        run(args.out, args.data)
+    except KeyboardInterrupt:
+        return 130
+    except (DemoError, stereorig.Error, ValueError, OSError) as e:
+        sys.stderr.write(f"stereorig demo: error: {describe(e)}\n")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages stereorig builds and tests against; a no-op when all are present.
+set -euo pipefail
+packages=(
+  g++ make git pkg-config ccache
+  python3 python3-venv python3-dev
+  libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libgtest-dev
+  libopenni2-dev libusb-1.0-0-dev
+  opencv-doc  # real test data: OpenCV's chessboards and Middlebury Aloe
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "deps: all ${#packages[@]} Debian packages present"
+  exit 0
+fi
+echo "deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
