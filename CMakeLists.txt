@@ -30,6 +30,8 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(yaml-cpp REQUIRED)
+# Debian's Ceres config links the static libceres.a: it goes PRIVATE into the one core library only.
+find_package(Ceres 2.1 REQUIRED)
 
 # ---- install layout: plain `cmake --install` (GNU dirs) or inside the wheel's package folder ---
 include(GNUInstallDirs)

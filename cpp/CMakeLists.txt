@@ -21,7 +21,7 @@ target_include_directories(stereorig PUBLIC
 target_compile_options(stereorig PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(stereorig
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
-  PRIVATE opencv_imgcodecs opencv_calib3d yaml-cpp)
+  PRIVATE opencv_imgcodecs opencv_calib3d yaml-cpp Ceres::ceres)
 set_target_properties(stereorig PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
 install(TARGETS stereorig EXPORT stereorigTargets

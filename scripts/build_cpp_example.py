@@ -1,10 +1,12 @@
-"""Builds examples/cpp against the *installed* stereorig package (the wheel's CMake config) and runs it.
+"""Builds examples/cpp against both installed forms of the stereorig CMake package and runs it.
 
-Checks what a C++ robot app sees: find_package(stereorig CONFIG), the headers, the shared library.
+1. the wheel's package (``stereorig.get_cmake_dir()``), what ``pip install`` users get;
+2. a plain ``cmake --install`` of a standalone C++ build (GNU layout under a prefix), what C++-only
+   robot apps get.
+Each checks what an app sees: find_package(stereorig CONFIG), the headers, the shared library.
 """
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import sys
@@ -13,25 +15,41 @@ from pathlib import Path
 import stereorig
 
 ROOT = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+CMAKE = str(BIN / "cmake")
+NINJA = [f"-DCMAKE_MAKE_PROGRAM={BIN / 'ninja'}", "-G", "Ninja"]
+EXPECTED = "pixel 713.750000 1683.750000"  # the lecture's answer for the moved camera
+
+
+def run(cmd: list[str]) -> str:
+    return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+
+
+def build_example(name: str, package_arg: str) -> None:
+    build = ROOT / "build" / f"example-cpp-{name}"
+    shutil.rmtree(build, ignore_errors=True)
+    run([CMAKE, "-S", str(ROOT / "examples" / "cpp"), "-B", str(build), *NINJA, package_arg])
+    run([CMAKE, "--build", str(build)])
+    out = run([str(build / "project_points")])
+    if EXPECTED not in out:
+        raise SystemExit(f"example ({name}): unexpected output:\n{out}")
+    print(f"example ({name}): {out.splitlines()[0]}; {EXPECTED}")
+
+
+def standalone_install() -> Path:
+    build, prefix = ROOT / "build" / "standalone", ROOT / "build" / "install"
+    shutil.rmtree(prefix, ignore_errors=True)
+    run([CMAKE, "-S", str(ROOT), "-B", str(build), *NINJA, "-DCMAKE_BUILD_TYPE=Release",
+         "-DSTEREORIG_BUILD_PYTHON=OFF", "-DSTEREORIG_BUILD_TESTS=OFF", f"-DCMAKE_INSTALL_PREFIX={prefix}"])
+    run([CMAKE, "--build", str(build)])
+    run([CMAKE, "--install", str(build)])
+    return prefix
 
 
 def main() -> int:
-    build = ROOT / "build" / "example-cpp"
-    shutil.rmtree(build, ignore_errors=True)
-    bindir = Path(sys.executable).parent
-    cmake = str(bindir / "cmake") if (bindir / "cmake").exists() else "cmake"
-    env = dict(os.environ)
-    cmd = [cmake, "-S", str(ROOT / "examples" / "cpp"), "-B", str(build), "-G", "Ninja",
-           f"-DCMAKE_MAKE_PROGRAM={bindir / 'ninja'}", f"-Dstereorig_DIR={stereorig.get_cmake_dir()}"]
-    subprocess.run(cmd, check=True, env=env)
-    subprocess.run([cmake, "--build", str(build)], check=True, env=env)
-    out = subprocess.run([str(build / "project_points")], check=True, capture_output=True, text=True).stdout
-    print(out, end="")
-    # The lecture's answer for the moved camera: (713.75, 1683.75).
-    if "pixel 713.750000 1683.750000" not in out:
-        print("example: unexpected output", file=sys.stderr)
-        return 1
-    print("example: built against", stereorig.get_cmake_dir(), "and ran correctly")
+    build_example("wheel", f"-Dstereorig_DIR={stereorig.get_cmake_dir()}")
+    prefix = standalone_install()
+    build_example("cmake-install", f"-DCMAKE_PREFIX_PATH={prefix}")
     return 0
 
 
