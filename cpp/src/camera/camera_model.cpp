@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include "autodiff.h"
 
 #include "stereorig/core/error.h"
@@ -19,14 +20,61 @@ bool AllFinite(const std::vector<double>& v) {
   return true;
 }
 
+// The equidistant model is radial in the angle theta = atan(r): its inverse is a 1-D problem,
+// theta_d(theta) = r_d, solved by Newton on the monotonic branch (theta_d' > 0, theta in [0, pi/2)).
+// About 10x cheaper than the 2-D solve and just as exact.
+bool UndistortEquidistant(const double* k, double xd, double yd, double* x_out, double* y_out) {
+  const double rd = std::hypot(xd, yd);
+  if (rd < 1e-8) {
+    // Near the axis theta_d / r = 1 + (k1 - 1/3) r^2 + O(r^4); invert the series.
+    const double scale = 1.0 / (1.0 + (k[0] - 1.0 / 3.0) * rd * rd);
+    *x_out = xd * scale;
+    *y_out = yd * scale;
+    return true;
+  }
+  auto theta_d = [k](double t, double* slope) {
+    const double t2 = t * t;
+    *slope = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
+    return t * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+  };
+  const double tol = 1e-15 * (1.0 + rd);
+  const double kHalfPi = 1.5707963267948966;
+  double t = std::min(rd, 1.5), slope = 1.0, f = 0.0;
+  bool converged = false;
+  for (int iter = 0; iter < 100; ++iter) {
+    f = theta_d(t, &slope) - rd;
+    if (!std::isfinite(f) || !(slope > 0)) return false;
+    if (std::abs(f) <= tol) {
+      converged = true;
+      break;
+    }
+    double next = t - f / slope;
+    // Stay inside [0, pi/2): halve the way to the boundary instead of leaving it.
+    if (next <= 0) next = 0.5 * t;
+    if (next >= kHalfPi) next = 0.5 * (t + kHalfPi);
+    if (next == t) {
+      converged = std::abs(f) <= 1e3 * tol;  // rounding floor
+      break;
+    }
+    t = next;
+  }
+  if (!converged) return false;
+  const double scale = std::tan(t) / rd;
+  *x_out = xd * scale;
+  *y_out = yd * scale;
+  return true;
+}
+
 // Newton's method for Distort(x, y) = (xd, yd) on the normalized plane. The 2x2 Jacobian comes from
 // forward-mode autodiff of the model's own Distort, so every model inverts the same way.
 template <typename Model>
 bool UndistortNormalized(const double* dist, double xd, double yd, double* x_out, double* y_out) {
-  if (Model::kNumDist == 0) {
+  if constexpr (Model::kNumDist == 0) {
     *x_out = xd;
     *y_out = yd;
     return true;
+  } else if constexpr (std::is_same_v<Model, EquidistantModel>) {
+    return UndistortEquidistant(dist, xd, yd, x_out, y_out);
   }
   using Dual = Eigen::AutoDiffScalar<Eigen::Vector2d>;
   Dual d[Model::kNumDist > 0 ? Model::kNumDist : 1];
