@@ -256,6 +256,9 @@ std::size_t CameraModel::UnprojectMany(const double* pixels, std::size_t n, doub
 
 std::size_t CameraModel::UndistortPoints(const double* pixels, std::size_t n, const Eigen::Matrix3d& R,
                                          const Matrix34d* P, double* out) const {
+  Require(R.allFinite() && std::abs(R.determinant()) > 1e-12, "R", "must be a finite, invertible 3x3 matrix");
+  Require(P == nullptr || (P->allFinite() && std::abs(P->leftCols<3>().determinant()) > 1e-12), "P",
+          "left 3x3 block must be finite and invertible");
   std::size_t failed = 0;
   for (std::size_t i = 0; i < n; ++i) {
     Eigen::Vector3d ray;

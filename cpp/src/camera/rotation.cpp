@@ -12,6 +12,7 @@ namespace stereorig {
 Eigen::Matrix3d RodriguesToMatrix(const Eigen::Vector3d& w) {
   Require(w.allFinite(), "rvec", "must be finite");
   const double theta2 = w.squaredNorm();
+  Require(std::isfinite(theta2), "rvec", "angle too large (|rvec| must be below 1e150 radians)");
   const double theta = std::sqrt(theta2);
   Eigen::Matrix3d W;
   W << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
@@ -66,24 +67,28 @@ Eigen::Vector3d MatrixToRodrigues(const Eigen::Matrix3d& R_in) {
 }
 
 Eigen::Matrix3d RotationX(double a) {
+  Require(std::isfinite(a), "angle", "must be finite");
   Eigen::Matrix3d R;
   R << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
   return R;
 }
 
 Eigen::Matrix3d RotationY(double a) {
+  Require(std::isfinite(a), "angle", "must be finite");
   Eigen::Matrix3d R;
   R << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a);
   return R;
 }
 
 Eigen::Matrix3d RotationZ(double a) {
+  Require(std::isfinite(a), "angle", "must be finite");
   Eigen::Matrix3d R;
   R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
   return R;
 }
 
 Eigen::Matrix3d EulerToMatrix(double psi, double phi, double theta) {
+  Require(std::isfinite(psi) && std::isfinite(phi) && std::isfinite(theta), "psi, phi, theta", "must be finite");
   return RotationX(psi) * RotationY(phi) * RotationZ(theta);
 }
 

@@ -1,5 +1,8 @@
 #include "stereorig/image/image_io.h"
 
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +13,7 @@ namespace stereorig {
 
 cv::Mat ImRead(const std::string& path, ImreadMode mode) {
   if (!std::ifstream(path).good()) throw DeviceError(path + ": cannot open image file (missing or unreadable)");
+  if (std::filesystem::is_directory(path)) throw DeviceError(path + ": is a directory, expected an image file");
   int flags = cv::IMREAD_UNCHANGED;
   if (mode == ImreadMode::kGray) flags = cv::IMREAD_GRAYSCALE;
   if (mode == ImreadMode::kColor) flags = cv::IMREAD_COLOR;
@@ -29,6 +33,12 @@ void ImWrite(const std::string& path, const cv::Mat& image) {
   Require(!image.empty(), "image", "must not be empty");
   Require(image.channels() == 1 || image.channels() == 3 || image.channels() == 4, "image",
           "expected 1, 3 or 4 channels");
+  const std::size_t dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const bool float_format = ext == ".pfm" || ext == ".tif" || ext == ".tiff" || ext == ".exr";
+  Require(image.depth() == CV_8U || image.depth() == CV_16U || (image.depth() == CV_32F && float_format), "image",
+          "expected uint8 or uint16 (float32 only for .pfm, .tif, .tiff, .exr files)");
   cv::Mat bgr = image;
   if (image.channels() == 3) cv::cvtColor(image, bgr, cv::COLOR_RGB2BGR);
   if (image.channels() == 4) cv::cvtColor(image, bgr, cv::COLOR_RGBA2BGRA);

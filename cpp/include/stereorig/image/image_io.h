@@ -10,7 +10,7 @@ enum class ImreadMode { kUnchanged, kGray, kColor };
 
 // RGB(A) or grey as stored (kUnchanged), forced grey, or forced 3-channel RGB.
 cv::Mat ImRead(const std::string& path, ImreadMode mode = ImreadMode::kUnchanged);
-// Writes an RGB / RGBA / grey image, 8 or 16 bit; the format follows the extension.
+// Writes an RGB / RGBA / grey image, 8 or 16 bit (float32 for .pfm/.tif/.exr); the format follows the extension.
 void ImWrite(const std::string& path, const cv::Mat& image);
 
 }  // namespace stereorig
