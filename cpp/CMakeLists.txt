@@ -8,8 +8,16 @@ add_library(stereorig SHARED
   src/camera/rotation.cpp
   src/camera/undistort.cpp
   src/camera/io.cpp
+  src/camera/io_files.cpp
+  src/camera/io_nesting.cpp
+  src/camera/io_numbers.cpp
+  src/camera/io_checks.cpp
+  src/camera/io_yaml.cpp
   src/camera/io_ros.cpp
   src/camera/io_opencv.cpp
+  src/camera/io_tree_yaml.cpp
+  src/camera/io_tree_xml.cpp
+  src/camera/io_tree_values.cpp
   src/camera/io_kalibr.cpp
   src/image/image_io.cpp
 )

@@ -1,79 +1,20 @@
 #pragma once
-// Private to the calibration-file I/O (io*.cpp): shared guards, number formatting, YAML helpers and the
-// per-format readers/writers. Nothing here is installed; yaml-cpp stays out of the public headers.
+// Private to the calibration-file I/O (io*.cpp): format detection and the per-format readers/writers
+// (io_ros.cpp, io_opencv.cpp, io_kalibr.cpp); the helpers they share are in io_common.h. Nothing here is
+// installed; yaml-cpp stays out of the public headers.
 //
 // Every reader takes the whole file text (already size-checked by ReadCalibrationText) and returns a
 // Calibration or throws FormatError("<path>: <key>: <problem>"). Every writer returns the file text.
 #include <yaml-cpp/yaml.h>
 
-#include <Eigen/Core>
-#include <cstddef>
 #include <string>
-#include <vector>
 
+#include "io_common.h"
 #include "stereorig/camera/io.h"
-#include "stereorig/core/error.h"
 
 namespace stereorig {
 namespace io_internal {
 
-// Files larger than this are refused before any parser sees them.
-constexpr std::size_t kMaxFileBytes = std::size_t{16} << 20;
-// Deepest nesting (block + flow levels, or XML elements) accepted. Real calibration files nest 3 or 4
-// levels; yaml-cpp recurses once per level.
-constexpr int kMaxNesting = 64;
-// yaml-cpp needs ~450 bytes per node: texts estimated to hold more nodes than this are refused (a
-// calibration file has a few hundred; calibration.cpp's per-view point lists some ten thousand).
-constexpr std::size_t kMaxYamlNodes = 1000000;
-
-// Throws FormatError("<path>: <key>: <problem>"), or "<path>: <problem>" when key is empty.
-[[noreturn]] void Fail(const std::string& path, const std::string& key, const std::string& problem);
-
-// The file's bytes: FormatError if it cannot be opened, is a directory, is empty (only white space), is
-// larger than kMaxFileBytes or holds NUL bytes (not a text file).
-std::string ReadCalibrationText(const std::string& path);
-void WriteCalibrationText(const std::string& path, const std::string& text);
-
-// Conservative pre-parse scan of YAML (and JSON): FormatError when the structure nests deeper than
-// kMaxNesting or holds more than about kMaxYamlNodes nodes.
-void CheckYamlNesting(const std::string& path, const std::string& text);
-
-// 17 significant digits (exact round trip), locale independent, always with a '.' so that PyYAML and
-// other YAML 1.1 readers see a float ("1.0", "1.0e+20").
-std::string FormatDouble(double v);
-// Locale-independent, whole-string parses. ParseDouble accepts YAML's .inf/.nan spellings (the value is
-// then not finite: callers reject it with a clear message).
-bool ParseDouble(const std::string& s, double* v);
-bool ParseInt(const std::string& s, long long* v);
-// A short, printable excerpt of a scalar for error messages.
-std::string Excerpt(const std::string& s);
-
-// Checks K has the [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] form with positive focal lengths, then builds
-// the camera; all problems are FormatErrors naming `key`.
-CameraModel MakeCamera(const std::string& path, const std::string& key, ModelId model, const Eigen::Matrix3d& K,
-                       const std::vector<double>& dist, int width, int height);
-// FormatError unless R is a proper rotation (orthonormal within 1e-3, det > 0).
-void CheckRotation(const std::string& path, const std::string& key, const Eigen::Matrix3d& R);
-// FormatError unless the distortion coefficients from index `from` on are all zero.
-bool AllZeroFrom(const std::vector<double>& d, std::size_t from);
-// cam_from_prev must be empty or hold cameras - 1 transforms (any count when there is no camera).
-void CheckChain(const std::string& path, const Calibration& calib);
-
-// ---- YAML (yaml-cpp) helpers used by the ROS and Kalibr formats and by format detection ----------
-// Guards (CheckYamlNesting), parses and checks the top level is a mapping.
-YAML::Node ParseYaml(const std::string& path, const std::string& text);
-// True when the key is present with a non-null value.
-bool YamlHas(const YAML::Node& map, const char* key);
-double YamlDouble(const std::string& path, const std::string& key, const YAML::Node& n);
-int YamlInt(const std::string& path, const std::string& key, const YAML::Node& n, int min_value);
-std::string YamlString(const std::string& path, const std::string& key, const YAML::Node& n);
-std::vector<double> YamlDoubleList(const std::string& path, const std::string& key, const YAML::Node& n);
-// Emits a flow list of doubles, each with FormatDouble.
-void EmitDoubleList(YAML::Emitter& out, const double* v, std::size_t n);
-// yaml-cpp's text, or FormatError if the emitter failed.
-std::string EmitterText(const std::string& path, const YAML::Emitter& out);
-
-// ---- the formats ----------------------------------------------------------------------------------
 // Sniffs the text (see DetectCalibrationFormat in io.h); FormatError when nothing matches. When the
 // sniffing parsed the text as YAML (ROS, Kalibr), the root is left in *yaml for the loader.
 CalibrationFormat SniffFormat(const std::string& path, const std::string& text, YAML::Node* yaml = nullptr);
@@ -83,8 +24,8 @@ Calibration LoadRos(const std::string& path, const YAML::Node& root);
 std::string WriteRos(const Calibration& calib, const std::string& path);
 
 // OpenCV files are *written* with cv::FileStorage but *read* by our own bounded readers (yaml-cpp for
-// YAML/JSON, an iterative XML parser), never by cv::FileStorage: OpenCV 4.6's parsers crash (truncated
-// XML attribute) and hang (mangled YAML) on malformed input, which no pre-check can rule out.
+// YAML/JSON, an iterative XML parser; io_tree.h), never by cv::FileStorage: OpenCV 4.6's parsers crash
+// (truncated XML attribute) and hang (mangled YAML) on malformed input, which no pre-check can rule out.
 Calibration LoadOpenCV(const std::string& path, const std::string& text);
 enum class CvTextFormat { kYaml, kXml, kJson };
 std::string WriteOpenCV(const Calibration& calib, const std::string& path, CvTextFormat format);
