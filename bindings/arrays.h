@@ -39,4 +39,20 @@ py::array ToArray(const cv::Mat& mat);
 // A new (n, k) float64 array, or (k,) when single.
 DoubleArray NewPoints(std::size_t n, int k, bool single);
 
+// The shared shape of every per-point call: `obj` as (N, k_in) points (or one (k_in,) point), then
+// fn(const double* in, std::size_t n, double* out) run without the GIL into a new (N, k_out) array
+// (or (k_out,) for one point).
+template <typename F>
+DoubleArray MapPoints(py::handle obj, const char* name, int k_in, int k_out, F&& fn) {
+  bool single;
+  DoubleArray in = AsPoints(obj, name, k_in, &single);
+  const std::size_t n = single ? 1 : static_cast<std::size_t>(in.shape(0));
+  DoubleArray out = NewPoints(n, k_out, single);
+  {
+    py::gil_scoped_release release;
+    fn(in.data(), n, out.mutable_data());
+  }
+  return out;
+}
+
 }  // namespace stereorig::py_bindings

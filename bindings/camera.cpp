@@ -89,15 +89,8 @@ Models: ``pinhole`` (no distortion), ``plumb_bob`` (k1 k2 p1 p2 k3, OpenCV/ROS o
                              "ROS 3x4 projection matrix ([K | 0] unless set).")
       .def_readwrite("name", &CameraModel::name)
       .def("project", [](const CameraModel& c, py::handle points) {
-        bool single;
-        DoubleArray p = AsPoints(points, "points", 3, &single);
-        const std::size_t n = single ? 1 : static_cast<std::size_t>(p.shape(0));
-        DoubleArray out = NewPoints(n, 2, single);
-        {
-          py::gil_scoped_release release;
-          c.ProjectMany(p.data(), n, out.mutable_data());
-        }
-        return out;
+        return MapPoints(points, "points", 3, 2,
+                         [&](const double* in, std::size_t n, double* out) { c.ProjectMany(in, n, out); });
       }, py::arg("points"),
       "Pixels (N, 2) of camera-frame points (N, 3). Points with z <= 0 give NaN. Input is copied to float64 "
       "when it is not C-contiguous float64 already.")
@@ -136,32 +129,19 @@ Models: ``pinhole`` (no distortion), ``plumb_bob`` (k1 k2 p1 p2 k3, OpenCV/ROS o
       "(pixels (N, 2), d_pixels/d_point (N, 2, 3), d_pixels/d_params (N, 2, len(params))) by automatic "
       "differentiation of the model. NaN for points with z <= 0.")
       .def("unproject", [](const CameraModel& c, py::handle pixels) {
-        bool single;
-        DoubleArray p = AsPoints(pixels, "pixels", 2, &single);
-        const std::size_t n = single ? 1 : static_cast<std::size_t>(p.shape(0));
-        DoubleArray out = NewPoints(n, 3, single);
-        {
-          py::gil_scoped_release release;
-          c.UnprojectMany(p.data(), n, out.mutable_data());
-        }
-        return out;
+        return MapPoints(pixels, "pixels", 2, 3,
+                         [&](const double* in, std::size_t n, double* out) { c.UnprojectMany(in, n, out); });
       }, py::arg("pixels"),
       "Rays (N, 3) with z = 1 of pixels (N, 2): the distortion is inverted by Newton's method with a "
       "convergence test. Pixels where it does not converge (or converges past a fold of the distortion) "
       "give NaN rows rather than a wrong ray.")
       .def("undistort_points", [](const CameraModel& c, py::handle pixels, py::handle R, py::handle P) {
-        bool single;
-        DoubleArray p = AsPoints(pixels, "pixels", 2, &single);
-        const std::size_t n = single ? 1 : static_cast<std::size_t>(p.shape(0));
         const Eigen::Matrix3d Rm = R.is_none() ? Eigen::Matrix3d::Identity() : AsMatrix3(R, "R");
         std::optional<Matrix34d> Pm;
         if (!P.is_none()) Pm = AsProjection(P, "P");
-        DoubleArray out = NewPoints(n, 2, single);
-        {
-          py::gil_scoped_release release;
-          c.UndistortPoints(p.data(), n, Rm, Pm ? &*Pm : nullptr, out.mutable_data());
-        }
-        return out;
+        return MapPoints(pixels, "pixels", 2, 2, [&](const double* in, std::size_t n, double* out) {
+          c.UndistortPoints(in, n, Rm, Pm ? &*Pm : nullptr, out);
+        });
       }, py::arg("pixels"), py::arg("R") = py::none(), py::arg("P") = py::none(),
       "Like cv2.undistortPoints: pixels (N, 2) to normalized coordinates, or with R (3x3) and P (3x3 or 3x4, "
       "left 3x3 used) to rectified pixels. NaN where the distortion does not invert.")
@@ -267,14 +247,9 @@ as the names read: ``c_from_a = c_from_b @ b_from_a``.
       .def("inverse", &Rigid3d::Inverse, "a_from_b of this b_from_a.")
       .def("__matmul__", [](const Rigid3d& a, const Rigid3d& b) { return a * b; })
       .def("apply", [](const Rigid3d& T, py::handle points) {
-        bool single;
-        DoubleArray p = AsPoints(points, "points", 3, &single);
-        const std::size_t n = single ? 1 : static_cast<std::size_t>(p.shape(0));
-        DoubleArray out = NewPoints(n, 3, single);
-        for (std::size_t i = 0; i < n; ++i) {
-          Eigen::Map<Eigen::Vector3d>(out.mutable_data() + 3 * i) = T * Eigen::Vector3d(p.data() + 3 * i);
-        }
-        return out;
+        return MapPoints(points, "points", 3, 3, [&](const double* in, std::size_t n, double* out) {
+          for (std::size_t i = 0; i < n; ++i) Eigen::Map<Eigen::Vector3d>(out + 3 * i) = T * Eigen::Vector3d(in + 3 * i);
+        });
       }, py::arg("points"), "Points (N, 3) of frame a mapped to frame b.")
       .def("__repr__", [](const Rigid3d& T) {
         const Eigen::Vector3d w = MatrixToRodrigues(T.R);

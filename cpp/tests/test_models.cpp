@@ -286,15 +286,6 @@ TEST(Models, UnprojectAgreesWithUndistortPointsWithoutRP) {
   }
 }
 
-TEST(Models, DistortNormalizedIsProjectOfTheRay) {
-  for (const TestCamera& c : RealisticCameras()) {
-    const Eigen::Vector2d uv = c.cam.DistortNormalized(0.3, -0.2);
-    Eigen::Vector2d ref;
-    ASSERT_TRUE(c.cam.Project(Eigen::Vector3d(0.6, -0.4, 2.0), &ref));
-    EXPECT_NEAR((uv - ref).norm(), 0, 1e-12) << c.label;
-  }
-}
-
 // ---- Jacobians ----------------------------------------------------------------------------------------
 
 // Relative error per entry, max_ij |A - B| / max(|B_ij|, floor * max_i |B_kj|): each entry against its own size,

@@ -281,13 +281,6 @@ std::size_t CameraModel::UndistortPoints(const double* pixels, std::size_t n, co
   return failed;
 }
 
-Eigen::Vector2d CameraModel::DistortNormalized(double x, double y) const {
-  const Eigen::Vector3d p(x, y, 1.0);
-  Eigen::Vector2d uv;
-  Project(p, &uv);
-  return uv;
-}
-
 bool CameraModel::operator==(const CameraModel& o) const {
   return model_ == o.model_ && width_ == o.width_ && height_ == o.height_ && params_ == o.params_ &&
          rectification_ == o.rectification_ && projection_ == o.projection_ && name == o.name;

@@ -71,9 +71,6 @@ class CameraModel {
   std::size_t UndistortPoints(const double* pixels, std::size_t n, const Eigen::Matrix3d& R, const Matrix34d* P,
                               double* out) const;
 
-  // Pixel of the distorted image for a normalized, undistorted (x, y): the map used to undistort images.
-  Eigen::Vector2d DistortNormalized(double x, double y) const;
-
   bool operator==(const CameraModel& other) const;
   bool operator!=(const CameraModel& other) const { return !(*this == other); }
 

@@ -15,6 +15,15 @@ namespace stereorig {
 
 enum class ModelId : int { kPinhole = 0, kPlumbBob = 1, kRationalPolynomial = 2, kEquidistant = 3 };
 
+// Brown-Conrady's composition shared by plumb_bob and rational_polynomial: a radial factor plus
+// the tangential (decentering) terms p1, p2.
+template <typename T>
+void RadialTangential(const T& radial, const T& p1, const T& p2, const T& x, const T& y, const T& r2, T* xd, T* yd) {
+  const T xy2 = T(2) * x * y;
+  *xd = x * radial + p1 * xy2 + p2 * (r2 + T(2) * x * x);
+  *yd = y * radial + p1 * (r2 + T(2) * y * y) + p2 * xy2;
+}
+
 // No distortion: K [R|t].
 struct PinholeModel {
   static constexpr ModelId kId = ModelId::kPinhole;
@@ -35,10 +44,7 @@ struct PlumbBobModel {
   template <typename T>
   static void Distort(const T* d, const T& x, const T& y, T* xd, T* yd) {
     const T r2 = x * x + y * y;
-    const T radial = T(1) + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
-    const T xy2 = T(2) * x * y;
-    *xd = x * radial + d[2] * xy2 + d[3] * (r2 + T(2) * x * x);
-    *yd = y * radial + d[2] * (r2 + T(2) * y * y) + d[3] * xy2;
+    RadialTangential<T>(T(1) + r2 * (d[0] + r2 * (d[1] + r2 * d[4])), d[2], d[3], x, y, r2, xd, yd);
   }
 };
 
@@ -52,10 +58,7 @@ struct RationalPolynomialModel {
     const T r2 = x * x + y * y;
     const T num = T(1) + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
     const T den = T(1) + r2 * (d[5] + r2 * (d[6] + r2 * d[7]));
-    const T radial = num / den;
-    const T xy2 = T(2) * x * y;
-    *xd = x * radial + d[2] * xy2 + d[3] * (r2 + T(2) * x * x);
-    *yd = y * radial + d[2] * (r2 + T(2) * y * y) + d[3] * xy2;
+    RadialTangential<T>(num / den, d[2], d[3], x, y, r2, xd, yd);
   }
 };
 
