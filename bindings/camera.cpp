@@ -207,6 +207,41 @@ Models: ``pinhole`` (no distortion), ``plumb_bob`` (k1 k2 p1 p2 k3, OpenCV/ROS o
           }));
   cls.attr("__hash__") = py::none();
 
+  py::class_<Undistorter>(m, "Undistorter", R"doc(
+Undistortion (and rectification) maps built once and applied to every frame: keep one per camera in a
+pipeline instead of calling ``CameraModel.undistort`` per frame (which rebuilds the maps each time).
+
+``Undistorter(camera, new_K=None, R=None, size=None)``: new_K defaults to K (a 3x4 P's left 3x3 fits), R to
+identity, size to the camera's. Calling it on an image returns the undistorted image (bilinear, black
+outside), same dtype and channels, with the GIL released.
+)doc")
+      .def(py::init([](const CameraModel& c, py::handle new_K, py::handle R, py::handle size) {
+        const Eigen::Matrix3d Rm = R.is_none() ? Eigen::Matrix3d::Identity() : AsMatrix3(R, "R");
+        const Eigen::Matrix3d Km =
+            new_K.is_none() ? c.K() : Eigen::Matrix3d(AsProjection(new_K, "new_K").leftCols<3>());
+        const cv::Size sz = size.is_none() ? cv::Size(c.width(), c.height()) : AsSize(size, "size");
+        py::gil_scoped_release release;
+        return std::make_unique<Undistorter>(c, Rm, Km, sz);
+      }), py::arg("camera"), py::arg("new_K") = py::none(), py::arg("R") = py::none(), py::arg("size") = py::none())
+      .def("__call__", [](const Undistorter& u, py::handle image) {
+        py::object keep;
+        cv::Mat img = AsImage(image, "image", &keep);
+        cv::Mat out;
+        {
+          py::gil_scoped_release release;
+          out = u(img);
+        }
+        return ToArray(out);
+      }, py::arg("image"))
+      .def_property_readonly("map_x", [](const Undistorter& u) { return ToArray(u.map_x()); },
+                             "float32 x map, as cv2.initUndistortRectifyMap's (shares memory, read-only use).")
+      .def_property_readonly("map_y", [](const Undistorter& u) { return ToArray(u.map_y()); })
+      .def_property_readonly("new_K", [](const Undistorter& u) { return ToNumpy(u.new_K()); })
+      .def_property_readonly("size", [](const Undistorter& u) {
+        return py::make_tuple(u.new_size().width, u.new_size().height);
+      })
+      .def_property_readonly("camera", [](const Undistorter& u) { return u.camera(); });
+
   // ---- rotations ----------------------------------------------------------------------------------
   m.def("rodrigues_to_matrix", [](py::handle rvec) {
     return ToNumpy(RodriguesToMatrix(AsVector3(rvec, "rvec")));

@@ -201,3 +201,19 @@ def test_gil_released_during_long_calls(left_camera: stereorig.CameraModel) -> N
         done.wait(0.001)
     t.join()
     assert ticks > 5
+
+
+def test_undistorter_equals_undistort_and_its_maps(camera: stereorig.CameraModel) -> None:
+    rng = np.random.default_rng(3)
+    w, h = camera.size
+    new_K, _ = camera.optimal_new_K(0.5)
+    u = stereorig.Undistorter(camera, new_K)
+    assert u.size == (w, h) and u.camera == camera
+    np.testing.assert_array_equal(u.new_K, new_K)
+    map_x, map_y = camera.undistort_rectify_map(None, new_K)
+    np.testing.assert_array_equal(u.map_x, map_x)
+    np.testing.assert_array_equal(u.map_y, map_y)
+    for img in (rng.integers(0, 255, (h, w), dtype=np.uint8), rng.integers(0, 65535, (h, w, 3), dtype=np.uint16)):
+        np.testing.assert_array_equal(u(img), camera.undistort(img, new_K))
+    with pytest.raises(ValueError, match="image"):
+        u(np.zeros((h, w + 1), np.uint8))

@@ -18,6 +18,8 @@
 #include <exception>
 #include <functional>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 #include <string>
@@ -242,6 +244,22 @@ int Run(const std::string& data_dir, int threads, double min_time) {
         min_time);
     row(c, "map build", t_map, t_map_cv, ns + "initUndistortRectifyMap (CV_32FC1)");
   }
+
+  // (c) undistorting a stream of frames: left01.jpg, plumb_bob, new K = K.
+  const cv::Mat frame = cv::imread(data_dir + "/left01.jpg", cv::IMREAD_GRAYSCALE);
+  if (frame.empty()) throw std::runtime_error(data_dir + "/left01.jpg: cannot read");
+  const BenchCamera& c = cams[0];
+  const stereorig::Undistorter undistort(c.cam, Eigen::Matrix3d::Identity(), c.cam.K(), frame.size());
+  cv::Mat rx, ry, out;
+  cv::initUndistortRectifyMap(c.K, c.D, cv::noArray(), c.K, frame.size(), CV_32FC1, rx, ry);
+  const double t_ours = TimeIt([&] { out = undistort(frame); }, min_time);
+  const double t_remap = TimeIt([&] { cv::remap(frame, out, rx, ry, cv::INTER_LINEAR); }, min_time);
+  const double t_undistort = TimeIt([&] { cv::undistort(frame, out, c.K, c.D); }, min_time);
+  std::printf("\n(c) undistorting one 640x480 grey frame of a stream [ms per frame], %s\n", c.label.c_str());
+  std::printf("%-44s %8.3f\n", "stereorig::Undistorter (maps built once)", t_ours * 1e3);
+  std::printf("%-44s %8.3f   ratio %.2f\n", "cv::remap with float maps built once", t_remap * 1e3, t_ours / t_remap);
+  std::printf("%-44s %8.3f   ratio %.2f\n", "cv::undistort (maps rebuilt per call)", t_undistort * 1e3,
+              t_ours / t_undistort);
   return 0;
 }
 

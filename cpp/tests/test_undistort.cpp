@@ -294,6 +294,33 @@ TEST(Undistort, UndistortImageMatchesOpenCV) {
 // Passing OpenCV the image size (width - 1, height - 1) makes it sample exactly our grid (it uses that size
 // for nothing else), so OpenCV's own arithmetic is checked tightly: what remains is its approximate
 // undistortion (5 fixed iterations, float32 grid points), measured below 0.004 px; the bound is 0.02 px.
+TEST(Undistort, UndistorterMatchesOpenCVRemap) {
+  // Maps built once, frames remapped through fixed-point maps: the same pixels as cv::remap with OpenCV's own
+  // float maps (which cv::remap turns into the same 1/32-px fixed point internally).
+  const std::string path = std::string(STEREORIG_OPENCV_DATA) + "/left01.jpg";
+  const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(img.empty()) << path;
+  for (const TestCamera& c : RealisticCameras()) {
+    SCOPED_TRACE(c.label);
+    const Eigen::Matrix3d K1 = NewK(c);
+    const Undistorter undistort(c.cam, SmallRotation(), K1, img.size());
+    cv::Mat rx, ry, ref;
+    if (c.fisheye())
+      cv::fisheye::initUndistortRectifyMap(c.K, c.D, ToCv(SmallRotation()), ToCv(K1), img.size(), CV_32FC1, rx, ry);
+    else
+      cv::initUndistortRectifyMap(c.K, c.D, ToCv(SmallRotation()), ToCv(K1), img.size(), CV_32FC1, rx, ry);
+    cv::remap(img, ref, rx, ry, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    const cv::Mat out = undistort(img);
+    cv::Mat diff;
+    cv::absdiff(out, ref, diff);
+    double max_diff;
+    cv::minMaxLoc(diff, nullptr, &max_diff);
+    EXPECT_LE(max_diff, 1.0);
+    EXPECT_LE(cv::countNonZero(diff), static_cast<int>(diff.total() / 1000));
+    EXPECT_THROW(undistort(cv::Mat(10, 10, CV_8UC1)), InvalidArgument);
+  }
+}
+
 TEST(Undistort, OptimalNewKAgreesWithOpenCV) {
   const TestCamera c = LeftIntrinsics();
   const int w = c.cam.width(), h = c.cam.height();

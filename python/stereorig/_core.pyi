@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Calibration', 'CalibrationError', 'CameraModel', 'DeviceError', 'Error', 'FormatError', 'InvalidArgumentError', 'Rigid3', 'StereoRectification', 'detect_calibration_format', 'euler_to_matrix', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'pixel_ray', 'rodrigues_to_matrix', 'rotation_x', 'rotation_y', 'rotation_z', 'save_calibration', 'save_camera']
+__all__: list[str] = ['Calibration', 'CalibrationError', 'CameraModel', 'DeviceError', 'Error', 'FormatError', 'InvalidArgumentError', 'Rigid3', 'StereoRectification', 'Undistorter', 'detect_calibration_format', 'euler_to_matrix', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'pixel_ray', 'rodrigues_to_matrix', 'rotation_x', 'rotation_y', 'rotation_z', 'save_calibration', 'save_camera']
 class Error(Exception):
     ...
 class InvalidArgumentError(ValueError, Error):
@@ -108,6 +108,36 @@ class CameraModel:
         """
     @property
     def width(self) -> int:
+        ...
+class Undistorter:
+    """
+    Undistortion (and rectification) maps built once and applied to every frame: keep one per camera in a
+    pipeline instead of calling ``CameraModel.undistort`` per frame (which rebuilds the maps each time).
+    
+    ``Undistorter(camera, new_K=None, R=None, size=None)``: new_K defaults to K (a 3x4 P's left 3x3 fits), R to
+    identity, size to the camera's. Calling it on an image returns the undistorted image (bilinear, black
+    outside), same dtype and channels, with the GIL released.
+    """
+    def __call__(self, image: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    def __init__(self, camera: CameraModel, new_K: typing.Any = None, R: typing.Any = None, size: typing.Any = None) -> None:
+        ...
+    @property
+    def camera(self) -> CameraModel:
+        ...
+    @property
+    def map_x(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        float32 x map, as cv2.initUndistortRectifyMap's (shares memory, read-only use).
+        """
+    @property
+    def map_y(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def new_K(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def size(self) -> tuple[int, int]:
         ...
 class Rigid3:
     """

@@ -76,7 +76,7 @@ def load_left_camera(demo: Demo) -> None:
 
 def undistort_left_images(demo: Demo) -> None:
     """Undistorts every leftNN.jpg present into out/undistorted/leftNN.png."""
-    cam = _camera(demo)
+    undistort = stereorig.Undistorter(_camera(demo))  # maps built once for all images
     present = [n for n in LEFT_IMAGES if (demo.data / n).is_file()]
     skipped = [n for n in LEFT_IMAGES if n not in present]
     with Progress(len(present)) as progress:
@@ -84,7 +84,7 @@ def undistort_left_images(demo: Demo) -> None:
             progress.step(name)
             image = stereorig.imread(demo.data / name, "gray")
             demo.originals[name] = image
-            demo.undistorted[name] = cam.undistort(image)
+            demo.undistorted[name] = undistort(image)
             demo.write(demo.out / "undistorted" / (Path(name).stem + ".png"), demo.undistorted[name])
     demo.log(f"undistorted {len(present)} images into {demo.out / 'undistorted'}"
              + (f" (skipped, not in opencv-doc: {', '.join(skipped)})" if skipped else ""))

@@ -45,7 +45,9 @@ void UndistortRectifyMap(const CameraModel& camera, const Eigen::Matrix3d& R, co
   });
 }
 
-cv::Mat Undistort(const CameraModel& camera, const cv::Mat& image, const Eigen::Matrix3d* new_K) {
+namespace {
+
+void RequireFrameSize(const CameraModel& camera, const cv::Mat& image) {
   Require(!image.empty(), "image", "must not be empty");
   if (camera.width() > 0) {
     Require(image.cols == camera.width() && image.rows == camera.height(), "image",
@@ -53,6 +55,26 @@ cv::Mat Undistort(const CameraModel& camera, const cv::Mat& image, const Eigen::
                 " differs from the camera's " + std::to_string(camera.width()) + "x" +
                 std::to_string(camera.height()));
   }
+}
+
+}  // namespace
+
+Undistorter::Undistorter(const CameraModel& camera, const Eigen::Matrix3d& R, const Eigen::Matrix3d& new_K,
+                         cv::Size new_size)
+    : camera_(camera), new_K_(new_K), new_size_(new_size) {
+  UndistortRectifyMap(camera, R, new_K, new_size, &map_x_, &map_y_);
+  cv::convertMaps(map_x_, map_y_, fixed_xy_, fixed_a_, CV_16SC2);
+}
+
+cv::Mat Undistorter::operator()(const cv::Mat& image) const {
+  RequireFrameSize(camera_, image);
+  cv::Mat out;
+  cv::remap(image, out, fixed_xy_, fixed_a_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  return out;
+}
+
+cv::Mat Undistort(const CameraModel& camera, const cv::Mat& image, const Eigen::Matrix3d* new_K) {
+  RequireFrameSize(camera, image);
   cv::Mat map_x, map_y, out;
   UndistortRectifyMap(camera, Eigen::Matrix3d::Identity(), new_K ? *new_K : camera.K(), image.size(), &map_x,
                       &map_y);

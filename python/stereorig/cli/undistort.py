@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 import os
-from typing import List, Optional
+from typing import List
 
 import numpy as np
 import numpy.typing as npt
@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
     """Undistorts every image of ``args.images``; prints one line per image written."""
     cam = stereorig.load_camera(require_file(args.camera), args.index)
     new_K = None if args.alpha is None else cam.optimal_new_K(args.alpha)[0]
+    undistorter = stereorig.Undistorter(cam, new_K)  # maps built once for every image
     images: List[str] = [require_file(p) for p in args.images]
     names = [os.path.basename(p) for p in images]
     repeated = sorted({n for n in names if names.count(n) > 1})
@@ -63,22 +64,22 @@ def run(args: argparse.Namespace) -> int:
         for src in images:
             progress.step(os.path.basename(src))
             dst = output_path(src, args.out)
-            image = undistort_image(cam, stereorig.imread(src), new_K, gray=args.gray, name=src)
+            image = undistort_image(undistorter, stereorig.imread(src), gray=args.gray, name=src)
             stereorig.imwrite(dst, image)
             progress.clear()
             print(f"{src} -> {dst} ({describe_image(image)})", flush=True)
     return 0
 
 
-def undistort_image(cam: stereorig.CameraModel, image: npt.NDArray[np.generic],
-                    new_K: Optional[npt.NDArray[np.float64]] = None, gray: bool = False,
+def undistort_image(undistorter: stereorig.Undistorter, image: npt.NDArray[np.generic], gray: bool = False,
                     name: str = "image") -> npt.NDArray[np.generic]:
     """``image`` undistorted (then grey if ``gray``); a :class:`CliError` if its size is not the camera's."""
+    cam = undistorter.camera
     height, width = image.shape[:2]
     if (width, height) != tuple(cam.size):
         raise CliError(f"{name}: image is {width} x {height} but the camera is calibrated for "
                        f"{cam.size[0]} x {cam.size[1]}")
-    out: npt.NDArray[np.generic] = cam.undistort(image, new_K)
+    out: npt.NDArray[np.generic] = undistorter(image)
     return to_gray(out) if gray else out
 
 

@@ -14,7 +14,33 @@ void UndistortRectifyMap(const CameraModel& camera, const Eigen::Matrix3d& R, co
                          cv::Size new_size, cv::Mat* map_x, cv::Mat* map_y);
 
 // Undistorted image (bilinear); new_K defaults to camera.K(). Any depth/channels cv::remap supports.
+// Builds the maps on every call: for a stream of frames keep an Undistorter instead.
 cv::Mat Undistort(const CameraModel& camera, const cv::Mat& image, const Eigen::Matrix3d* new_K = nullptr);
+
+// Undistortion (and rectification) maps built once, applied to every frame: the thing to keep in a camera
+// pipeline. Frames are remapped bilinearly through OpenCV's fixed-point maps (1/32 px, exactly what cv::remap
+// does internally with float maps, without converting them on every call).
+class Undistorter {
+ public:
+  // new_K: the camera matrix of the output (a ROS P's left 3x3 also fits); R: rectification rotation.
+  Undistorter(const CameraModel& camera, const Eigen::Matrix3d& R, const Eigen::Matrix3d& new_K, cv::Size new_size);
+
+  // The undistorted frame; the frame must have the camera's size (when it has one).
+  cv::Mat operator()(const cv::Mat& image) const;
+
+  const cv::Mat& map_x() const { return map_x_; }  // CV_32FC1
+  const cv::Mat& map_y() const { return map_y_; }  // CV_32FC1
+  const Eigen::Matrix3d& new_K() const { return new_K_; }
+  cv::Size new_size() const { return new_size_; }
+  const CameraModel& camera() const { return camera_; }
+
+ private:
+  CameraModel camera_;
+  Eigen::Matrix3d new_K_;
+  cv::Size new_size_;
+  cv::Mat map_x_, map_y_;      // float maps, as cv::initUndistortRectifyMap
+  cv::Mat fixed_xy_, fixed_a_;  // the same as CV_16SC2 + CV_16UC1 for remap
+};
 
 // Like cv::getOptimalNewCameraMatrix: alpha = 0 keeps only valid pixels, alpha = 1 keeps every source
 // pixel; new_size defaults to the camera's size. `valid_roi` (optional) receives the all-valid rectangle.
