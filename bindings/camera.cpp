@@ -38,6 +38,19 @@ CameraModel MakeCamera(py::handle K, py::handle dist, py::handle size, const std
   return cam;
 }
 
+// The optional (R, new_K, size) of every map-building call, with their defaults: I, the camera's K (a 3x4 P's
+// left 3x3 also fits), the camera's size.
+struct MapArgs {
+  Eigen::Matrix3d R, new_K;
+  cv::Size size;
+};
+
+MapArgs ParseMapArgs(const CameraModel& c, py::handle R, py::handle new_K, py::handle size) {
+  return {R.is_none() ? Eigen::Matrix3d::Identity() : AsMatrix3(R, "R"),
+          new_K.is_none() ? c.K() : Eigen::Matrix3d(AsProjection(new_K, "new_K").leftCols<3>()),
+          size.is_none() ? cv::Size(c.width(), c.height()) : AsSize(size, "size")};
+}
+
 std::string Repr(const CameraModel& c) {
   std::string s = "CameraModel(model='" + std::string(c.model_name()) + "', size=(" + std::to_string(c.width()) +
                   ", " + std::to_string(c.height()) + "), fx=" + std::to_string(c.fx()) +
@@ -146,13 +159,11 @@ Models: ``pinhole`` (no distortion), ``plumb_bob`` (k1 k2 p1 p2 k3, OpenCV/ROS o
       "Like cv2.undistortPoints: pixels (N, 2) to normalized coordinates, or with R (3x3) and P (3x3 or 3x4, "
       "left 3x3 used) to rectified pixels. NaN where the distortion does not invert.")
       .def("undistort_rectify_map", [](const CameraModel& c, py::handle R, py::handle new_K, py::handle size) {
-        const Eigen::Matrix3d Rm = R.is_none() ? Eigen::Matrix3d::Identity() : AsMatrix3(R, "R");
-        const Eigen::Matrix3d Km = new_K.is_none() ? c.K() : Eigen::Matrix3d(AsProjection(new_K, "new_K").leftCols<3>());
-        const cv::Size sz = size.is_none() ? cv::Size(c.width(), c.height()) : AsSize(size, "size");
+        const MapArgs a = ParseMapArgs(c, R, new_K, size);
         cv::Mat mx, my;
         {
           py::gil_scoped_release release;
-          UndistortRectifyMap(c, Rm, Km, sz, &mx, &my);
+          UndistortRectifyMap(c, a.R, a.new_K, a.size, &mx, &my);
         }
         return py::make_tuple(ToArray(mx), ToArray(my));
       }, py::arg("R") = py::none(), py::arg("new_K") = py::none(), py::arg("size") = py::none(),
@@ -216,12 +227,9 @@ identity, size to the camera's. Calling it on an image returns the undistorted i
 outside), same dtype and channels, with the GIL released.
 )doc")
       .def(py::init([](const CameraModel& c, py::handle new_K, py::handle R, py::handle size) {
-        const Eigen::Matrix3d Rm = R.is_none() ? Eigen::Matrix3d::Identity() : AsMatrix3(R, "R");
-        const Eigen::Matrix3d Km =
-            new_K.is_none() ? c.K() : Eigen::Matrix3d(AsProjection(new_K, "new_K").leftCols<3>());
-        const cv::Size sz = size.is_none() ? cv::Size(c.width(), c.height()) : AsSize(size, "size");
+        const MapArgs a = ParseMapArgs(c, R, new_K, size);
         py::gil_scoped_release release;
-        return std::make_unique<Undistorter>(c, Rm, Km, sz);
+        return std::make_unique<Undistorter>(c, a.R, a.new_K, a.size);
       }), py::arg("camera"), py::arg("new_K") = py::none(), py::arg("R") = py::none(), py::arg("size") = py::none())
       .def("__call__", [](const Undistorter& u, py::handle image) {
         py::object keep;

@@ -66,18 +66,11 @@ bool UndistortEquidistant(const double* k, double xd, double yd, double* x_out, 
 }
 
 // Newton's method for Distort(x, y) = (xd, yd) on the normalized plane. The 2x2 Jacobian comes from
-// forward-mode autodiff of the model's own Distort, so every model inverts the same way.
+// forward-mode autodiff of the model's own Distort, so the Brown-Conrady models invert the same way.
 template <typename Model>
-bool UndistortNormalized(const double* dist, double xd, double yd, double* x_out, double* y_out) {
-  if constexpr (Model::kNumDist == 0) {
-    *x_out = xd;
-    *y_out = yd;
-    return true;
-  } else if constexpr (std::is_same_v<Model, EquidistantModel>) {
-    return UndistortEquidistant(dist, xd, yd, x_out, y_out);
-  }
+bool UndistortNewton2D(const double* dist, double xd, double yd, double* x_out, double* y_out) {
   using Dual = Eigen::AutoDiffScalar<Eigen::Vector2d>;
-  Dual d[Model::kNumDist > 0 ? Model::kNumDist : 1];
+  Dual d[Model::kNumDist];
   for (int i = 0; i < Model::kNumDist; ++i) d[i] = Dual(dist[i]);
 
   const double tol = 1e-14 * (1.0 + std::hypot(xd, yd));
@@ -124,6 +117,21 @@ bool UndistortNormalized(const double* dist, double xd, double yd, double* x_out
   *x_out = x;
   *y_out = y;
   return true;
+}
+
+// The inverse of Model::Distort on the normalized plane: none for pinhole, 1-D for the radial-in-angle
+// fisheye, 2-D Newton for the rest.
+template <typename Model>
+bool UndistortNormalized(const double* dist, double xd, double yd, double* x_out, double* y_out) {
+  if constexpr (Model::kNumDist == 0) {
+    *x_out = xd;
+    *y_out = yd;
+    return true;
+  } else if constexpr (std::is_same_v<Model, EquidistantModel>) {
+    return UndistortEquidistant(dist, xd, yd, x_out, y_out);
+  } else {
+    return UndistortNewton2D<Model>(dist, xd, yd, x_out, y_out);
+  }
 }
 
 }  // namespace

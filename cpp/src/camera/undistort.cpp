@@ -75,11 +75,7 @@ cv::Mat Undistorter::operator()(const cv::Mat& image) const {
 
 cv::Mat Undistort(const CameraModel& camera, const cv::Mat& image, const Eigen::Matrix3d* new_K) {
   RequireFrameSize(camera, image);
-  cv::Mat map_x, map_y, out;
-  UndistortRectifyMap(camera, Eigen::Matrix3d::Identity(), new_K ? *new_K : camera.K(), image.size(), &map_x,
-                      &map_y);
-  cv::remap(image, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-  return out;
+  return Undistorter(camera, Eigen::Matrix3d::Identity(), new_K ? *new_K : camera.K(), image.size())(image);
 }
 
 namespace {
