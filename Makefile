@@ -19,7 +19,7 @@ $(VENV)/.stamp: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install -q --upgrade pip
 	$(VPY) -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy \
-	  pytest hypothesis pyyaml mypy pybind11-stubgen
+	  pytest hypothesis pyyaml mypy pybind11-stubgen matplotlib
 	touch $@
 
 venv: deps $(VENV)/.stamp

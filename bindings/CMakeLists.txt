@@ -9,6 +9,8 @@ pybind11_add_module(_core MODULE
   camera.cpp
   io.cpp
   image.cpp
+  calib.cpp
+  stereo.cpp
 )
 target_link_libraries(_core PRIVATE stereorig)
 target_compile_definitions(_core PRIVATE STEREORIG_VERSION_INFO="${PROJECT_VERSION}")

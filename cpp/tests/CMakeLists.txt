@@ -13,3 +13,7 @@ stereorig_add_test(test_models)
 stereorig_add_test(test_rotation)
 stereorig_add_test(test_undistort)
 stereorig_add_test(test_io)
+
+# Later layers keep their tests in their own folder (cpp/tests/<layer>/).
+add_subdirectory(calib)
+add_subdirectory(stereo)
