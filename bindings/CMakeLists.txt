@@ -10,6 +10,7 @@ pybind11_add_module(_core MODULE
   io.cpp
   image.cpp
   calib.cpp
+  calib_detect.cpp
   stereo.cpp
 )
 target_link_libraries(_core PRIVATE stereorig)

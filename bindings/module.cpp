@@ -11,6 +11,7 @@ PYBIND11_MODULE(_core, m) {
   b::init_camera(m);
   b::init_io(m);
   b::init_image(m);
+  b::init_calib_detect(m);
   b::init_calib(m);
   b::init_stereo(m);
 }

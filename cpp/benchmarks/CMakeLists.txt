@@ -4,3 +4,22 @@ target_link_libraries(bench_camera PRIVATE stereorig opencv_calib3d opencv_imgco
 target_compile_options(bench_camera PRIVATE -Wall -Wextra -Wpedantic)
 # Debian's opencv-doc ships left_intrinsics.yml there; bench_camera --data DIR overrides it.
 target_compile_definitions(bench_camera PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
+
+# Stereo matchers vs OpenCV's StereoSGBM (every mode) and StereoBM: benchmarks/stereo.py runs it.
+add_executable(bench_sgm bench_sgm.cpp)
+target_link_libraries(bench_sgm PRIVATE stereorig opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
+target_compile_options(bench_sgm PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(bench_sgm PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data"
+  STEREORIG_STEREO_DATA="${PROJECT_SOURCE_DIR}/../shared/data/stereo")
+
+# Calibration solve vs cv::calibrateCamera on the same corners: benchmarks/calibration.py runs it.
+add_executable(bench_calibration bench_calibration.cpp)
+target_link_libraries(bench_calibration PRIVATE stereorig opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
+target_compile_options(bench_calibration PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(bench_calibration PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
+# Corner accuracy through cv::calibrateCamera: OpenCV's sample pipeline vs our refiner variants vs Detect().
+add_executable(bench_detect bench_detect.cpp)
+target_link_libraries(bench_detect PRIVATE stereorig opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
+target_include_directories(bench_detect PRIVATE "${PROJECT_SOURCE_DIR}/cpp/src/calib")  # internal refiner variants
+target_compile_options(bench_detect PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(bench_detect PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")

@@ -13,15 +13,19 @@ from stereorig._core import (
     FormatError,
     InvalidArgumentError,
     Rigid3,
+    StereoBlockMatcher,
+    StereoSGM,
     Undistorter,
     euler_to_matrix,
     matrix_to_euler,
     matrix_to_rodrigues,
     pixel_ray,
+    reproject_image_to_3d,
     rodrigues_to_matrix,
     rotation_x,
     rotation_y,
     rotation_z,
+    stereo_simd_targets,
 )
 from stereorig._core import __version__
 from stereorig.files import (
@@ -33,7 +37,10 @@ from stereorig.files import (
     save_calibration,
     save_camera,
 )
+from stereorig.calibration import CameraCalibration, calibrate, calibrate_camera
 from stereorig.images import imread, imwrite
+from stereorig.pointcloud import write_ply
+from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
 from stereorig.rotations import rodrigues
 
 __all__ = [
@@ -53,6 +60,16 @@ __all__ = [
     "load_calibration",
     "save_calibration",
     "detect_calibration_format",
+    "CameraCalibration",
+    "calibrate_camera",
+    "calibrate",
+    "Target",
+    "Chessboard",
+    "Charuco",
+    "Detection",
+    "detect",
+    "detect_many",
+    "detect_chessboard",
     "imread",
     "imwrite",
     "rodrigues",
@@ -64,6 +81,11 @@ __all__ = [
     "euler_to_matrix",
     "matrix_to_euler",
     "pixel_ray",
+    "StereoSGM",
+    "StereoBlockMatcher",
+    "stereo_simd_targets",
+    "reproject_image_to_3d",
+    "write_ply",
     "get_cmake_dir",
     "get_include_dir",
 ]

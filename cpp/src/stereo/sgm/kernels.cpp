@@ -1,0 +1,434 @@
+// SIMD kernels of the stereo matchers, compiled once per Highway target (foreach_target re-includes this
+// file). Lanes run over disparities: a pixel's dp costs are contiguous.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "stereo/sgm/kernels.cpp"
+// Every x86 level from SSSE3 to AVX-512 (VNNI/BITALG) plus the portable emu128 path.
+#ifndef HWY_COMPILE_ALL_ATTAINABLE
+#define HWY_COMPILE_ALL_ATTAINABLE
+#endif
+#ifndef HWY_WANT_AVX3_DL
+#define HWY_WANT_AVX3_DL  // AVX-512 VNNI/BITALG/VPOPCNTDQ: native byte popcount for the census costs
+#endif
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "stereo/sgm/kernels.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace stereorig::sgm {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+void CensusRow(const uint16_t* const* rows, int width, int win_w, int win_h, uint8_t* const* planes) {
+  const hn::ScalableTag<uint16_t> d16;
+  const hn::Rebind<uint8_t, decltype(d16)> d8;
+  const hn::RebindToSigned<decltype(d16)> di16;
+  const int n = static_cast<int>(hn::Lanes(d16));
+  const int rx = win_w / 2, ry = win_h / 2;
+  const int nbits = win_w * win_h - 1;
+  const int nplanes = (nbits + 7) / 8;
+  const auto one = hn::Set(d16, 1);
+  for (int x = 0; x < width; x += n) {
+    const auto centre = hn::LoadU(d16, rows[ry] + x);
+    int bit = 0;
+    for (int p = 0; p < nplanes; ++p) {
+      auto acc = hn::Zero(d16);
+      for (int b = 0; b < 8; ++b, ++bit) {
+        acc = hn::Add(acc, acc);
+        if (bit >= nbits) continue;
+        int k = bit >= (ry * win_w + rx) ? bit + 1 : bit;  // skip the centre
+        const auto nb = hn::LoadU(d16, rows[k / win_w] + x + (k % win_w) - rx);
+        acc = hn::Or(acc, hn::IfThenElseZero(hn::Lt(nb, centre), one));
+      }
+      hn::StoreU(hn::DemoteTo(d8, hn::BitCast(di16, acc)), d8, planes[p] + x);
+    }
+  }
+}
+
+void CostRow(const uint8_t* const* left, const uint8_t* const* rrev, int nplanes, int width, int min_disp, int d,
+             int dp, uint8_t invalid_cost, uint8_t* cost) {
+  const hn::ScalableTag<uint8_t> d8;
+  const int n = static_cast<int>(hn::Lanes(d8));
+  for (int x = 0; x < width; ++x) {
+    uint8_t* out = cost + static_cast<size_t>(x) * dp;
+    const int j0 = width - 1 - x + min_disp;  // rrev index of disparity index 0
+    for (int i = 0; i < dp; i += n) {
+      auto acc = hn::Zero(d8);
+      for (int p = 0; p < nplanes; ++p) {
+        const auto l = hn::Set(d8, left[p][x]);
+        acc = hn::Add(acc, hn::PopulationCount(hn::Xor(l, hn::LoadU(d8, rrev[p] + j0 + i))));
+      }
+      hn::StoreU(acc, d8, out + i);
+    }
+    // Still-possible range: 0 <= x - min_disp - i <= width - 1.
+    const int hi = std::min(d - 1, x - min_disp);
+    const int lo = std::max(0, x - min_disp - (width - 1));
+    if (hi < lo) {
+      std::memset(out, invalid_cost, d);
+      continue;
+    }
+    if (lo > 0) std::memset(out, invalid_cost, lo);
+    if (hi < d - 1) std::memset(out + hi + 1, invalid_cost, d - 1 - hi);
+  }
+}
+
+// Min of all u16 lanes: halve down to 128 bits, then one horizontal min (phminposuw on x86).
+template <class D, class V>
+HWY_INLINE uint16_t MinLane(D d, V v) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  const hn::Half<D> dh;
+  const hn::Half<decltype(dh)> dq;
+  const auto v256 = hn::Min(hn::LowerHalf(dh, v), hn::UpperHalf(dh, v));
+  const auto v128 = hn::Min(hn::LowerHalf(dq, v256), hn::UpperHalf(dq, v256));
+  return hn::GetLane(hn::MinOfLanes(dq, v128));
+#elif HWY_TARGET == HWY_AVX2
+  const hn::Half<D> dh;
+  return hn::GetLane(hn::MinOfLanes(dh, hn::Min(hn::LowerHalf(dh, v), hn::UpperHalf(dh, v))));
+#else
+  return hn::GetLane(hn::MinOfLanes(d, v));
+#endif
+}
+
+// The lanes of `cur` moved up by one, lane 0 taken from the last lane of `lower` (d - 1 neighbours), and down
+// by one with the last lane from lane 0 of `upper` (d + 1 neighbours): computed in registers, because the
+// horizontal path reads the costs it stored one pixel earlier and an unaligned reload of a fresh store stalls.
+template <class D, class V>
+HWY_INLINE V SlideUp1(D d, V lower, V cur) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  (void)d;
+  const __m512i idx = _mm512_set_epi16(30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11,
+                                       10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0, 63);
+  return V{_mm512_permutex2var_epi16(cur.raw, idx, lower.raw)};
+#elif HWY_TARGET == HWY_AVX2
+  (void)d;
+  const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
+  return V{_mm256_alignr_epi8(cur.raw, t, 14)};
+#elif HWY_TARGET == HWY_SCALAR
+  (void)d, (void)cur;
+  return lower;
+#else
+  return hn::CombineShiftRightBytes<14>(d, cur, lower);
+#endif
+}
+
+template <class D, class V>
+HWY_INLINE V SlideDown1(D d, V cur, V upper) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  (void)d;
+  const __m512i idx = _mm512_set_epi16(32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13,
+                                       12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1);
+  return V{_mm512_permutex2var_epi16(cur.raw, idx, upper.raw)};
+#elif HWY_TARGET == HWY_AVX2
+  (void)d;
+  const __m256i t = _mm256_permute2x128_si256(cur.raw, upper.raw, 0x21);
+  return V{_mm256_alignr_epi8(t, cur.raw, 2)};
+#elif HWY_TARGET == HWY_SCALAR
+  (void)d, (void)cur;
+  return upper;
+#else
+  return hn::CombineShiftRightBytes<2>(d, upper, cur);
+#endif
+}
+
+// SlideUp1 for 32-bit lanes (the right image's sliding window in WtaRow).
+template <class D, class V>
+HWY_INLINE V SlideUp1x32(D d, V lower, V cur) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  (void)d;
+  const __m512i idx = _mm512_set_epi32(14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0, 31);
+  return V{_mm512_permutex2var_epi32(cur.raw, idx, lower.raw)};
+#elif HWY_TARGET == HWY_AVX2
+  (void)d;
+  const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
+  return V{_mm256_alignr_epi8(cur.raw, t, 12)};
+#elif HWY_TARGET == HWY_SCALAR
+  (void)d, (void)cur;
+  return lower;
+#else
+  return hn::CombineShiftRightBytes<12>(d, cur, lower);
+#endif
+}
+
+// NP paths at one pixel, fused so the cost is loaded once and their sum stored once:
+//   out_k = C + min(prev_k, prev_k(d +- 1) + P1, min_prev_k + P2_k) - min_prev_k,  out_min_k = min(out_k).
+// A path that starts at this pixel passes an all-zero prev (and min 0), which gives out = C.
+// Path 0 is the horizontal one: its prev/out are plain dp-lane buffers (no sentinels), neighbours by slides.
+template <int NP>
+HWY_INLINE void FusedStep(const uint8_t* c, const uint16_t* const* prev, const uint16_t* prev_min,
+                          const uint16_t* p2, uint16_t* const* out, uint16_t* out_min, uint16_t p1,
+                          const uint16_t* pad_mask, int d, int dp, uint16_t* sum) {
+  const hn::ScalableTag<uint16_t> d16;
+  const hn::Rebind<uint8_t, decltype(d16)> d8;
+  using V = hn::Vec<decltype(d16)>;
+  const int n = static_cast<int>(hn::Lanes(d16));
+  const V vp1 = hn::Set(d16, p1);
+  const V vinf = hn::Set(d16, kInf);
+  V vmin[NP], vcap[NP], vpmin[NP];
+  for (int k = 0; k < NP; ++k) {
+    vmin[k] = vinf;
+    vcap[k] = hn::Set(d16, static_cast<uint16_t>(prev_min[k] + p2[k]));
+    vpmin[k] = hn::Set(d16, prev_min[k]);
+  }
+  V h_lower = vinf, h_cur = hn::LoadU(d16, prev[0]);
+  for (int i = 0; i < dp; i += n) {
+    const V cv = hn::PromoteTo(d16, hn::LoadU(d8, c + i));
+    const bool pad = i + n > d;
+    const V mask = pad ? hn::LoadU(d16, pad_mask + i) : hn::Zero(d16);
+    const V h_upper = i + n < dp ? hn::LoadU(d16, prev[0] + i + n) : vinf;
+    V total;
+    {
+      const V lm = hn::SaturatedAdd(SlideUp1(d16, h_lower, h_cur), vp1);
+      const V lp = hn::SaturatedAdd(SlideDown1(d16, h_cur, h_upper), vp1);
+      const V t = hn::Min(hn::Min(h_cur, hn::Min(lm, lp)), vcap[0]);
+      V v = hn::Add(cv, hn::Sub(t, vpmin[0]));
+      if (pad) v = hn::Or(v, mask);
+      hn::StoreU(v, d16, out[0] + i);
+      vmin[0] = hn::Min(vmin[0], v);
+      total = v;
+    }
+    h_lower = h_cur;
+    h_cur = h_upper;
+    for (int k = 1; k < NP; ++k) {
+      const uint16_t* pr = prev[k] + i;
+      const V l0 = hn::LoadU(d16, pr);
+      const V lm = hn::SaturatedAdd(hn::LoadU(d16, pr - 1), vp1);
+      const V lp = hn::SaturatedAdd(hn::LoadU(d16, pr + 1), vp1);
+      const V t = hn::Min(hn::Min(l0, hn::Min(lm, lp)), vcap[k]);
+      V v = hn::Add(cv, hn::Sub(t, vpmin[k]));
+      if (pad) v = hn::Or(v, mask);
+      hn::StoreU(v, d16, out[k] + i);
+      vmin[k] = hn::Min(vmin[k], v);
+      total = hn::Add(total, v);
+    }
+    hn::StoreU(total, d16, sum + i);
+  }
+  for (int k = 0; k < NP; ++k) out_min[k] = MinLane(d16, vmin[k]);
+}
+
+inline uint16_t P2For(const PassRowArgs& a, uint8_t g, uint8_t g_from) {
+  return a.p2_lut[g > g_from ? g - g_from : g_from - g];
+}
+
+// One row of a pass: the horizontal path (left-to-right if kPathRight, else right-to-left) sweeps x in its
+// direction; the paths from the previous row only read that row, so they go along in the same sweep.
+template <int NP>
+void PassRowN(const PassRowArgs& a, const int* row_paths, int nrow) {
+  const int w = a.width, dp = a.dp;
+  const size_t ls = static_cast<size_t>(dp) + 2;
+  const bool ascending = (a.paths & kPathRight) != 0;
+  const int offsets[3] = {0, -1, 1};
+  uint16_t* hb[2] = {a.h_buf, a.h_buf + dp};
+  uint16_t h_min = 0;
+  const uint16_t* prev[NP] = {};
+  uint16_t prev_min[NP] = {}, p2[NP] = {}, out_min[NP] = {};
+  uint16_t* out[NP] = {};
+  for (int s = 0; s < w; ++s) {
+    const int x = ascending ? s : w - 1 - s;
+    const int xh = ascending ? x - 1 : x + 1;  // previous pixel of the horizontal path
+    const bool h_first = s == 0;
+    prev[0] = h_first ? a.zeros : hb[s & 1];
+    prev_min[0] = h_first ? 0 : h_min;
+    p2[0] = h_first ? 0 : P2For(a, a.grey[x], a.grey[xh]);
+    out[0] = hb[(s + 1) & 1];
+    for (int j = 0; j < nrow; ++j) {
+      const int r = row_paths[j];
+      const PathRowBuffers& b = a.rows[r];
+      const int xp = x + offsets[r];
+      const bool first = a.first_row || xp < 0 || xp >= w;
+      prev[j + 1] = first ? a.zeros : b.prev_l + static_cast<size_t>(xp) * ls + 1;
+      prev_min[j + 1] = first ? 0 : b.prev_min[xp];
+      p2[j + 1] = first ? 0 : P2For(a, a.grey[x], a.grey_prev[xp]);
+      out[j + 1] = b.cur_l + static_cast<size_t>(x) * ls + 1;
+    }
+    FusedStep<NP>(a.cost + static_cast<size_t>(x) * dp, prev, prev_min, p2, out, out_min, a.p1, a.pad_mask, a.d,
+                  dp, a.sum + static_cast<size_t>(x) * dp);
+    h_min = out_min[0];
+    for (int j = 0; j < nrow; ++j) a.rows[row_paths[j]].cur_min[x] = out_min[j + 1];
+  }
+}
+
+void PassRow(const PassRowArgs& a) {
+  int row_paths[3], nrow = 0;
+  if (a.paths & kPathVert) row_paths[nrow++] = 0;
+  if (a.paths & kPathDiagA) row_paths[nrow++] = 1;
+  if (a.paths & kPathDiagB) row_paths[nrow++] = 2;
+  switch (nrow) {
+    case 0: PassRowN<1>(a, row_paths, 0); break;
+    case 1: PassRowN<2>(a, row_paths, 1); break;
+    case 2: PassRowN<3>(a, row_paths, 2); break;
+    default: PassRowN<4>(a, row_paths, 3); break;
+  }
+}
+
+void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d, int dp, uint16_t* tscratch,
+            uint32_t* rscratch, WtaPixel* out, int16_t* right_best) {
+  const hn::ScalableTag<uint32_t> d32;
+  const hn::Rebind<uint16_t, decltype(d32)> d16h;
+  const hn::ScalableTag<uint16_t> d16;
+  using V = hn::Vec<decltype(d16)>;
+  const int n32 = static_cast<int>(hn::Lanes(d32));
+  const int n16 = static_cast<int>(hn::Lanes(d16));
+  const V vinf = hn::Set(d16, kInf);
+  // Right image: index q = d_index - x + width - 1 of rscratch holds the best (cost << 16 | d_index) of the
+  // right pixel xr = x - min_disp - d_index = width - 1 - q - min_disp. Pixel x updates q in [W-1-x, W-1-x+dp):
+  // that window lives in `win` (aligned) and slides down one entry per pixel in registers; the entry leaving
+  // it is final. (Updating rscratch in place would reload each fresh store one lane off: a store-forward stall.)
+  const size_t nq = static_cast<size_t>(width) + dp;
+  uint32_t* win = reinterpret_cast<uint32_t*>(tscratch + dp);
+  const auto vall = hn::Set(d32, 0xFFFFFFFFu);
+  for (int i = 0; i < dp; i += n32) hn::StoreU(vall, d32, win + i);
+  rscratch[nq - 1] = 0xFFFFFFFFu;  // the one entry no window reaches
+  for (int x = 0; x < width; ++x) {
+    WtaPixel& o = out[x];
+    // Still-possible range: 0 <= x - min_disp - i <= width - 1.
+    int hi = std::min(d - 1, x - min_disp);
+    int lo = std::max(0, x - min_disp - (width - 1));
+    const bool none = hi < lo;
+    if (none) lo = dp, hi = 0;
+    const size_t off = static_cast<size_t>(x) * dp;
+    const V vlo = hn::Set(d16, static_cast<uint16_t>(lo)), vhi = hn::Set(d16, static_cast<uint16_t>(hi));
+    V vmin = vinf;
+    auto lower = vall;
+    // One window chunk: slide in registers (pixel x's window starts one entry lower), then take the minimum.
+    auto update = [&](int j, hn::Vec<decltype(d32)> t32) {
+      const auto cur = hn::LoadU(d32, win + j);
+      const auto slid = x > 0 ? SlideUp1x32(d32, lower, cur) : cur;
+      lower = cur;
+      const auto packed = hn::Or(hn::ShiftLeft<16>(t32), hn::Iota(d32, static_cast<uint32_t>(j)));
+      hn::StoreU(hn::Min(slid, packed), d32, win + j);
+    };
+    for (int i = 0; i < dp; i += n16) {
+      V v = hn::LoadU(d16, a + off + i);
+      if (b) v = hn::Add(v, hn::LoadU(d16, b + off + i));
+      const V idx = hn::Iota(d16, static_cast<uint16_t>(i));
+      v = hn::IfThenElse(hn::Or(hn::Lt(idx, vlo), hn::Gt(idx, vhi)), vinf, v);
+      hn::StoreU(v, d16, tscratch + i);
+      vmin = hn::Min(vmin, v);
+#if HWY_TARGET == HWY_SCALAR
+      update(i, hn::PromoteTo(d32, v));
+#else
+      update(i, hn::PromoteTo(d32, hn::LowerHalf(d16h, v)));
+      update(i + n32, hn::PromoteTo(d32, hn::UpperHalf(d16h, v)));
+#endif
+    }
+    // The entry that left the window (old top lane, now the top lane of `lower`) is final: store the whole
+    // chunk so that lane lands at W-1-x+dp; the lanes below it are rewritten later by the next pixels.
+    if (x > 0) hn::StoreU(lower, d32, rscratch + (width - 1 - x + dp) - (n32 - 1));
+    if (none) {
+      o = WtaPixel{-1, kInf, kInf, kInf, kInf};
+      continue;
+    }
+    const uint16_t m = MinLane(d16, vmin);
+    int best = lo;
+    const V vm = hn::Set(d16, m);
+    for (int i = 0; i < dp; i += n16) {
+      const intptr_t k = hn::FindFirstTrue(d16, hn::Eq(hn::LoadU(d16, tscratch + i), vm));
+      if (k >= 0) {
+        best = i + static_cast<int>(k);
+        break;
+      }
+    }
+    o.best = static_cast<int16_t>(best);
+    o.cost = m;
+    o.before = best > 0 ? tscratch[best - 1] : kInf;
+    o.after = best + 1 < d ? tscratch[best + 1] : kInf;
+    // Second best: lowest cost at |d - best| > 1, masked in registers.
+    const V vb0 = hn::Set(d16, static_cast<uint16_t>(std::max(0, best - 1)));
+    const V vb1 = hn::Set(d16, static_cast<uint16_t>(best + 1));
+    V vsec = vinf;
+    for (int i = 0; i < dp; i += n16) {
+      const V idx = hn::Iota(d16, static_cast<uint16_t>(i));
+      const auto near = hn::And(hn::Not(hn::Lt(idx, vb0)), hn::Not(hn::Gt(idx, vb1)));
+      vsec = hn::Min(vsec, hn::IfThenElse(near, vinf, hn::LoadU(d16, tscratch + i)));
+    }
+    o.second = MinLane(d16, vsec);
+  }
+  std::copy(win, win + dp, rscratch);  // the last window: q in [0, dp)
+  for (int xr = 0; xr < width; ++xr) {
+    const long qi = static_cast<long>(width) - 1 - xr - min_disp;
+    int16_t best = -1;
+    if (qi >= 0 && qi < static_cast<long>(nq)) {
+      const uint32_t v = rscratch[qi];
+      if ((v >> 16) != kInf) best = static_cast<int16_t>(v & 0xFFFF);
+    }
+    right_best[xr] = best;
+  }
+}
+
+const Kernels* GetTargetKernels() {
+  static const Kernels k = {hwy::TargetName(HWY_TARGET), static_cast<int>(hn::Lanes(hn::ScalableTag<uint8_t>())),
+                            &CensusRow, &CostRow, &PassRow, &WtaRow};
+  return &k;
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace stereorig::sgm
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+#include <cctype>
+
+#include "stereorig/core/error.h"
+
+namespace stereorig::sgm {
+HWY_EXPORT(GetTargetKernels);
+
+namespace {
+
+struct Entry {
+  std::string name;
+  const Kernels* kernels;
+};
+
+std::string Lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+// Index of a target in Highway's dispatch table (see HWY_EXPORT): the emulated one is the last entry.
+size_t TableIndex(int64_t target) {
+  if (target == HWY_EMU128 || target == HWY_SCALAR) return HWY_MAX_DYNAMIC_TARGETS + 1;
+  return static_cast<size_t>(hwy::Num0BitsBelowLS1Bit_Nonzero64(static_cast<uint64_t>(HWY_CHOSEN_TARGET_SHIFT(target))));
+}
+
+const std::vector<Entry>& Entries() {
+  static const std::vector<Entry> entries = [] {
+    std::vector<Entry> e;
+    bool portable = false;
+    for (int64_t t : hwy::SupportedAndGeneratedTargets()) {
+      const Kernels* k = HWY_DISPATCH_TABLE(GetTargetKernels)[TableIndex(t)]();
+      e.push_back({Lower(k->name), k});
+      portable = portable || t == HWY_EMU128 || t == HWY_SCALAR;
+    }
+    if (!portable) {
+      const Kernels* k = HWY_DISPATCH_TABLE(GetTargetKernels)[HWY_MAX_DYNAMIC_TARGETS + 1]();
+      e.push_back({Lower(k->name), k});
+    }
+    return e;
+  }();
+  return entries;
+}
+
+}  // namespace
+
+const Kernels& GetKernels(const std::string& name) {
+  const auto& entries = Entries();
+  if (name == "auto") return *entries.front().kernels;
+  for (const Entry& e : entries)
+    if (e.name == Lower(name)) return *e.kernels;
+  std::string list;
+  for (const Entry& e : entries) list += (list.empty() ? "" : ", ") + e.name;
+  throw InvalidArgument("simd: expected 'auto' or one of " + list + ", got '" + name + "'");
+}
+
+std::vector<std::string> AvailableTargets() {
+  std::vector<std::string> names;
+  for (const Entry& e : Entries()) names.push_back(e.name);
+  return names;
+}
+
+}  // namespace stereorig::sgm
+#endif  // HWY_ONCE

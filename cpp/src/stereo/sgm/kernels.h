@@ -1,0 +1,82 @@
+#pragma once
+// The hot loops of the stereo matchers, one table of function pointers per SIMD target (Google Highway
+// compiles kernels.cpp once per target; the portable one is "emu128"). Every kernel is integer-only, so all
+// targets give bit-identical results. No OpenCV in here.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace stereorig::sgm {
+
+constexpr uint16_t kInf = 0xFFFF;  // "no value" of path costs and total costs
+
+// Path kinds a pass row can run (bit flags). "prev row" is the row processed just before in the pass:
+// y - 1 in a top-down pass, y + 1 in a bottom-up one, so the same kernel serves both.
+enum PathFlags : int {
+  kPathRight = 1,  // from x - 1, same row
+  kPathLeft = 2,   // from x + 1, same row
+  kPathVert = 4,   // from x, prev row
+  kPathDiagA = 8,  // from x - 1, prev row
+  kPathDiagB = 16  // from x + 1, prev row
+};
+
+// Row buffers of one path that needs the previous row (vertical, diagonals). Pixel x's costs live at
+// l + x * (dp + 2) + 1 with kInf sentinels just before and after (set once by the caller).
+struct PathRowBuffers {
+  uint16_t* prev_l;
+  uint16_t* prev_min;
+  uint16_t* cur_l;
+  uint16_t* cur_min;
+};
+
+struct PassRowArgs {
+  const uint8_t* cost;        // width * dp matching costs of the row
+  int width, dp, d;           // image width, padded and real disparity counts
+  const uint16_t* pad_mask;   // dp entries: 0 for d < this->d, kInf for padding lanes
+  uint16_t p1;
+  const uint16_t* p2_lut;     // 256 entries: P2 for an intensity step |dI| (8-bit scale)
+  const uint8_t* grey;        // width, this row (8-bit scale)
+  const uint8_t* grey_prev;   // width, previous row of the pass (unused when first_row)
+  bool first_row;
+  int paths;                  // PathFlags: exactly one of kPathRight / kPathLeft, any of the others
+  PathRowBuffers rows[3];     // vertical, diag A, diag B
+  uint16_t* h_buf;            // 2 * dp scratch for the horizontal path (64-byte aligned)
+  const uint16_t* zeros;      // dp + 2 zeros, from index -1: the "previous pixel" of a path that starts
+  uint16_t* sum;              // width * dp output: sum of this pass's path costs
+};
+
+// Result of the winner-take-all of one pixel (disparity index = d - min_disparity).
+struct WtaPixel {
+  int16_t best;      // -1: no valid disparity
+  uint16_t cost;     // cost at best
+  uint16_t second;   // lowest cost with |d - best| > 1 (kInf if none)
+  uint16_t before;   // cost at best - 1 (kInf if none)
+  uint16_t after;    // cost at best + 1 (kInf if none)
+};
+
+struct Kernels {
+  const char* name;
+  int lanes8;  // dp must be a multiple of this
+  // Census planes of one row: rows[0..h) point at the window's padded grey rows (pixel x at rows[i][x],
+  // x in [-rx, width + rx + 64)), bit k of the descriptor compares window pixel k with the centre.
+  // Writes planes[p][x] for p < ceil((w*h - 1) / 8), x in [0, round_up(width, 64)).
+  void (*census_row)(const uint16_t* const* rows, int width, int win_w, int win_h, uint8_t* const* planes);
+  // Hamming costs of one row: left planes at x, right planes reversed (rrev[p][j] = right[p][width-1-j]
+  // for j in [min_j, max_j), padded outside the image). cost[x * dp + d] for d < dp; d outside the
+  // still-possible range gets invalid_cost.
+  void (*cost_row)(const uint8_t* const* left, const uint8_t* const* rrev, int nplanes, int width, int min_disp,
+                   int d, int dp, uint8_t invalid_cost, uint8_t* cost);
+  void (*pass_row)(const PassRowArgs& args);
+  // Winner-take-all of one row of totals a + b (b may be null; kInf outside the still-possible range), and the
+  // best disparity index of every right pixel (-1 if none; smallest index on ties).
+  // tscratch: 3 * dp entries (64-byte aligned); rscratch: width + dp entries.
+  void (*wta_row)(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d, int dp, uint16_t* tscratch,
+                  uint32_t* rscratch, WtaPixel* out, int16_t* right_best);
+};
+
+// The kernels of a target: "auto" (the best this CPU runs) or a name of AvailableTargets().
+const Kernels& GetKernels(const std::string& name);
+// Names of the targets this CPU runs, best first; the portable one ("scalar" or "emu128") last.
+std::vector<std::string> AvailableTargets();
+
+}  // namespace stereorig::sgm
