@@ -3,6 +3,7 @@
 
 #include "arrays.h"
 #include "modules.h"
+#include "stereorig/calib/board_plane_refine.h"
 #include "stereorig/calib/detect.h"
 #include "stereorig/calib/target.h"
 #include "stereorig/core/error.h"
@@ -101,6 +102,26 @@ void init_calib_detect(py::module_& m) {
       },
       py::arg("images"), py::arg("target"), py::arg("refine") = true, py::arg("window_fraction") = 0.7,
       py::arg("threads") = 0);
+
+  m.def(
+      "refine_in_board_plane",
+      [options](py::handle image, const CameraModel& camera, const Rigid3d& cam_from_board, const Target& target,
+                const std::vector<int>& ids, py::handle points, double window_fraction) {
+        py::object keep;
+        const cv::Mat mat = AsImage(image, "image", &keep);
+        const DoubleArray in = AsPoints(points, "points", 2);
+        std::vector<Eigen::Vector2d> pts(static_cast<std::size_t>(in.shape(0)));
+        for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = Eigen::Vector2d(in.data()[2 * i], in.data()[2 * i + 1]);
+        const DetectOptions o = options(true, window_fraction);
+        {
+          py::gil_scoped_release release;
+          RefineInBoardPlane(mat, camera, cam_from_board, target, ids, pts, o);
+        }
+        return PointsToNumpy(pts);
+      },
+      py::arg("image"), py::arg("camera"), py::arg("cam_from_board"), py::arg("target"), py::arg("ids"),
+      py::arg("points"), py::arg("window_fraction") = 0.7,
+      "Corners re-localized in a fronto-parallel, undistorted resampling of the board (Datta et al. 2009).");
 }
 
 }  // namespace stereorig::py_bindings

@@ -238,13 +238,16 @@ def calibrate(
     *,
     threads: int = 0,
     progress: Optional[ProgressCallback] = None,
+    board_plane_passes: int = 1,
     **options: Any,
 ) -> CameraCalibration:
     """Detects ``target`` in every image (file paths or numpy arrays, in parallel) and calibrates.
 
     Images without a (usable) board are skipped and listed in ``.skipped`` as (name, reason); all images must
     have one size. ``options`` are those of :func:`calibrate_camera`. ``progress(done, total, name)`` is called
-    as detection advances. Raises :class:`stereorig.CalibrationError` when fewer than 3 images show the board.
+    as detection advances. ``board_plane_passes`` times, the corners are then re-localized in a fronto-parallel,
+    undistorted resampling of each view made with the current calibration (Datta et al. 2009: lens curvature and
+    perspective no longer bias the refiner) and the camera is calibrated again; 0 keeps the image-space corners. Raises :class:`stereorig.CalibrationError` when fewer than 3 images show the board.
     """
     from stereorig.targets import as_target, detect_many
 
@@ -254,11 +257,13 @@ def calibrate(
     if not images:
         raise _core.CalibrationError("images: no images given")
     arrays, names = _load_images(images)
-    sizes = {(a.shape[1], a.shape[0]) for a in arrays}
-    if len(sizes) > 1:
-        listing = ", ".join(f"{n}: {a.shape[1]}x{a.shape[0]}" for n, a in zip(names, arrays))
-        raise _core.CalibrationError(f"images: all images must have one size, got {listing}")
-    width, height = sizes.pop()
+    shapes = [(a.shape[1], a.shape[0]) for a in arrays]
+    width, height = max(set(shapes), key=shapes.count)
+    odd = [f"{n} is {w}x{h}" for n, (w, h) in zip(names, shapes) if (w, h) != (width, height)]
+    if odd:
+        shown = ", ".join(odd[:5]) + (f" and {len(odd) - 5} more" if len(odd) > 5 else "")
+        raise _core.CalibrationError(
+            f"images: all images must have one size; {shapes.count((width, height))} are {width}x{height} but {shown}")
     detections = []
     chunk = max(2, 2 * (threads or os.cpu_count() or 1))
     for start in range(0, len(arrays), chunk):
@@ -266,20 +271,30 @@ def calibrate(
         if progress is not None:
             done = min(start + chunk, len(arrays))
             progress(done, len(arrays), names[done - 1])
-    obj, img, used, skipped = [], [], [], []
-    for name, d in zip(names, detections):
+    obj, img, used, skipped, ids, pictures = [], [], [], [], [], []
+    for name, picture, d in zip(names, arrays, detections):
         if not d.found or len(d.ids) < 4:
             skipped.append((name, d.message or "no board found"))
             continue
         obj.append(board.object_points_of(list(d.ids)))
         img.append(d.points)
         used.append(name)
+        ids.append(list(d.ids))
+        pictures.append(picture)
     if len(used) < 3:
         cols, rows = board.grid_size
         raise _core.CalibrationError(
             f"the target ({cols}x{rows} inner corners) was found in {len(used)} of {len(names)} images; at least 3 "
             "are needed: check the board size (inner corners, e.g. --size 9x6) and the pictures")
     result = calibrate_camera(obj, img, (width, height), model, view_names=used, **options)
+    if not isinstance(board_plane_passes, int) or board_plane_passes < 0:
+        raise ValueError(f"board_plane_passes: expected a count >= 0, got {board_plane_passes!r}")
+    for _ in range(board_plane_passes):
+        img = [
+            _core.refine_in_board_plane(picture, result.camera, pose, board, view_ids, points)
+            for picture, pose, view_ids, points in zip(pictures, result.cam_from_board, ids, img)
+        ]
+        result = calibrate_camera(obj, img, (width, height), model, view_names=used, **options)
     result.skipped = skipped
     result.target = board
     return result

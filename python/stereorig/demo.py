@@ -2,7 +2,8 @@
 
 Uses Debian opencv-doc's sample data: loads left_intrinsics.yml, undistorts left01..left14.jpg (missing ones,
 such as left10, are skipped) into DIR/undistorted/leftNN.png and writes DIR/side_by_side.png (left01
-original | undistorted, with straight reference lines). Each stage is a function of :class:`Demo` listed in
+original | undistorted, with straight reference lines), then matches opencv-doc's Aloe stereo pair into
+DIR/aloe_disparity.png and DIR/aloe_cloud.ply. Each stage is a function of :class:`Demo` listed in
 :data:`STEPS`: later stages (calibration, rectification, depth) are added there.
 """
 from __future__ import annotations
@@ -103,10 +104,55 @@ def side_by_side(demo: Demo) -> None:
     demo.log(f"side by side: {path} ({name} original | undistorted; lines are straight)")
 
 
+# Aloe (Middlebury 2006, in opencv-doc) has no calibration file: a nominal reprojection matrix for the point cloud,
+# with the published focal length of the full-size set (3740 px), its 160 mm baseline and the principal point
+# at the image centre. The x-offset between the two principal points is not known here (taken as 0), so the
+# cloud's shape is right but its depth scale is nominal.
+ALOE_FOCAL_PX = 3740.0
+ALOE_BASELINE_M = 0.160
+ALOE_DISPARITIES = 256  # full size: ground truth reaches 211 px
+
+
+def aloe_nominal_Q(width: int, height: int) -> npt.NDArray[np.float64]:
+    """OpenCV-style Q for Aloe's nominal geometry: (X, Y, Z, W) = Q (x, y, d, 1), Z = f B / d."""
+    cx, cy = (width - 1) / 2.0, (height - 1) / 2.0
+    return np.array([[1.0, 0, 0, -cx], [0, 1.0, 0, -cy], [0, 0, 0, ALOE_FOCAL_PX], [0, 0, 1.0 / ALOE_BASELINE_M, 0]])
+
+
+def aloe_disparity(demo: Demo) -> None:
+    """Dense disparity of opencv-doc's Aloe pair (SGM defaults, 256 disparities): a colour-mapped PNG, a
+    coloured point cloud, and bad-2.0 / density against aloeGT.png."""
+    from stereorig.colormap import colorize_disparity
+    from stereorig.pointcloud import write_ply
+
+    require_data(demo.data, ("aloeL.jpg", "aloeR.jpg", "aloeGT.png"))
+    left = stereorig.imread(demo.data / "aloeL.jpg", "color")
+    right = stereorig.imread(demo.data / "aloeR.jpg", "color")
+    gt = stereorig.imread(demo.data / "aloeGT.png", "gray").astype(np.float64)  # pixels, 0 = unknown
+    matcher = stereorig.StereoSGM(num_disparities=ALOE_DISPARITIES)
+    t0 = time.perf_counter()
+    disparity = matcher.compute(left, right)
+    seconds = time.perf_counter() - t0
+    height, width = disparity.shape
+    demo.write(demo.out / "aloe_disparity.png", colorize_disparity(disparity))
+    cloud = demo.out / "aloe_cloud.ply"
+    points = stereorig.reproject_image_to_3d(disparity, aloe_nominal_Q(width, height))
+    n = write_ply(cloud, points, left)
+    demo.written.append(cloud)
+    known = gt > 0
+    valid = known & np.isfinite(disparity)
+    bad = (known & ~valid).sum() + (np.abs(disparity[valid] - gt[valid]) > 2.0).sum()
+    demo.log(f"aloe: {width} x {height}, {ALOE_DISPARITIES} disparities, 8-path SGM in {seconds:.2f} s: "
+             f"bad-2.0 {100 * bad / known.sum():.1f}% of ground-truth pixels, density {100 * valid.sum() / known.sum():.1f}%")
+    demo.log(f"aloe: disparity {demo.out / 'aloe_disparity.png'}, point cloud {cloud} ({n} points, nominal Q: "
+             f"f = {ALOE_FOCAL_PX:.0f} px, baseline {1000 * ALOE_BASELINE_M:.0f} mm)")
+
+
 STEPS: Tuple[Tuple[str, Callable[[Demo], None]], ...] = (
     ("camera", load_left_camera),
     ("undistort", undistort_left_images),
     ("side by side", side_by_side),
+    ("aloe disparity", aloe_disparity),
 )
 
 

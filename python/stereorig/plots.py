@@ -272,7 +272,8 @@ def _uncertainty(result: CalibrationResultLike, data: _Data, Figure: Any, Canvas
     _image_axes(ax, data)
     lo = float(sigma[ok].min()) if ok.any() else 0.0
     hi = float(sigma[ok].max()) if ok.any() else 1.0
-    norm = colors.LogNorm(vmin=lo, vmax=hi) if lo > 0 and hi / lo > 20 else colors.Normalize(vmin=lo, vmax=hi)
+    # A log scale when the range is wide (the edges of the image are typically 10-50x worse than the centre).
+    norm = colors.LogNorm(vmin=lo, vmax=hi) if lo > 0 and hi / lo > 4 else colors.Normalize(vmin=lo, vmax=hi)
     im = ax.imshow(masked, extent=(-0.5, data.width - 0.5, data.height - 0.5, -0.5), cmap="magma", norm=norm,
                    interpolation="bilinear", origin="upper")
     levels = _nice_levels(lo, hi)
@@ -281,7 +282,8 @@ def _uncertainty(result: CalibrationResultLike, data: _Data, Figure: Any, Canvas
         ax.clabel(cs, fmt=lambda v: f"{v:g} px", fontsize=8)
     pts, _ = data.all_points(inliers=True)
     ax.plot(pts[:, 0], pts[:, 1], ".", color="cyan", markersize=0.8, alpha=0.5)
-    cbar = fig.colorbar(im, ax=ax, shrink=0.8)
+    cbar = fig.colorbar(im, ax=ax, shrink=0.8, format="%g")
+    cbar.ax.yaxis.set_minor_formatter(cbar.ax.yaxis.get_major_formatter())  # plain numbers on a log scale too
     cbar.set_label("1-sigma projection uncertainty [px]")
     centre = np.asarray(
         result.projection_uncertainty(np.array([[(data.width - 1) / 2.0, (data.height - 1) / 2.0]])), dtype=np.float64

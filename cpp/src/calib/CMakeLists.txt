@@ -5,6 +5,7 @@ target_sources(stereorig PRIVATE
   parameter_mask.cpp
   normal_equations.cpp
   calibrate.cpp
+  board_plane_refine.cpp
 )
 # Targets and corner detection (ChArUco through OpenCV contrib's aruco, kept out of the public headers).
 find_package(OpenCV 4 REQUIRED COMPONENTS aruco)

@@ -63,6 +63,8 @@ void CheckInputs(const Points3& object_points, const Points2& image_points, int 
   Require(options.loss_scale > 0, "loss_scale", "a positive scale in pixels");
   Require(options.reject_outliers >= 0, "reject_outliers", "0 (off) or a positive number of sigmas");
   Require(options.max_iterations > 0, "max_iterations", "a positive count");
+  // Parameter names and counts are checked before any work (the start values do not matter here).
+  calib_internal::MakeParameterMask(options, std::vector<double>(ParameterNames(options.model).size(), 1.0));
 }
 
 // Zhang's start: homographies, K, poses, first radial guess; honours the fixed-parameter options.

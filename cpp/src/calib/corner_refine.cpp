@@ -7,6 +7,14 @@
 // only lens curvature inside the window and neighbouring corners break the symmetry, and the window radius
 // (chosen from the local square size) keeps those out. Every pixel of the window contributes, not only the
 // edge pixels that cornerSubPix's gradient-orthogonality condition weights.
+//
+// Measured (bench_detect, test_detect): through cv::calibrateCamera on OpenCV's left/right sample sets the
+// calibration RMS is 0.152 / 0.150 px against 0.183 / 0.188 for cornerSubPix (7,7). Residual bias is the
+// pixel locking of interpolating a sampled edge: <= 0.024 px (blur 0.7 px) and 0.012 px (blur 1.2 px) at the
+// worst sub-pixel phase, zero on average over phases, against 0.063 / 0.034 px for cornerSubPix. Tried and
+// rejected on the real sets: Catmull-Rom samples (no gain), a Gaussian pre-filter (0.8 px: +0.001-0.002 px
+// RMS), a bent reflection with 6 extra unknowns for lens curvature (+0.007 px), a window sigma of 0.35 or
+// 0.7 x radius instead of 0.5, and the iterated saddle-point fit (0.196 px).
 #include "corner_refine.h"
 
 #include <opencv2/imgproc.hpp>

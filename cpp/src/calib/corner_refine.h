@@ -16,7 +16,7 @@ enum class RefineMethod {
 
 struct RefineSettings {
   RefineMethod method = RefineMethod::kSymmetry;
-  double presmooth_sigma = 0.0;  // pixels: optional Gaussian pre-filter (symmetric, moves no corner); 0 measured best
+  double presmooth_sigma = 0.0;  // pixels: optional Gaussian pre-filter (symmetric, moves no corner); see .cpp
   double sigma_ratio = 0.5;      // Gaussian window sigma = sigma_ratio * radius (cut at the radius)
   int max_iterations = 30;
   double tolerance = 1e-4;  // pixels

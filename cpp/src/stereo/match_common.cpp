@@ -131,38 +131,48 @@ void ParallelFor(int n, int threads, const std::function<void(int)>& fn) {
 }
 
 float RefineSubpixel(const cv::Mat& grey_left, const cv::Mat& grey_right, int x, int y, int disparity) {
-  // Gauss-Newton on  min_delta sum_window (L(u, v) - R(u - disparity - delta, v))^2,  R linearly interpolated
-  // and differentiated by central differences: intensities vary continuously with a sub-pixel shift, unlike
-  // census bits, so this does not lock onto whole pixels. Window coordinates are clamped to the images; the
-  // summation order is fixed, so the result is the same on every thread and SIMD level.
+  // One Gauss-Newton step of  min_delta sum_window (L(u) - R(u - disparity - delta))^2  from delta = 0, with
+  // the symmetric gradient (L' + R') / 2, which makes the single step accurate to second order:
+  //   delta = -sum (L - R) g / sum g^2,  g = (L' + R') / 2  (five-point differences, integer sums).
+  // Intensities vary continuously with a sub-pixel shift, unlike census bits, so this does not lock onto whole
+  // pixels. Window coordinates are clamped to the images; integer sums make it exact on every path.
   const int w = grey_left.cols, h = grey_left.rows;
-  auto sample = [w](const uint8_t* r, float pos) {
-    const float fl = std::floor(pos);
-    const float f = pos - fl;
-    const int i = static_cast<int>(fl);
-    return (1.f - f) * static_cast<float>(r[std::clamp(i, 0, w - 1)]) + f * static_cast<float>(r[std::clamp(i + 1, 0, w - 1)]);
-  };
-  float delta = 0.f;
-  for (int iteration = 0; iteration < kSubpixelIterations; ++iteration) {
-    float num = 0.f, den = 0.f;
-    for (int dy = -kSubpixelRadius; dy <= kSubpixelRadius; ++dy) {
-      const int v = std::clamp(y + dy, 0, h - 1);
-      const uint8_t* l = grey_left.ptr<uint8_t>(v);
-      const uint8_t* r = grey_right.ptr<uint8_t>(v);
-      for (int dx = -kSubpixelRadius; dx <= kSubpixelRadius; ++dx) {
-        const int u = std::clamp(x + dx, 0, w - 1);
-        const float pos = static_cast<float>(u - disparity) - delta;
-        const float g = 0.5f * (sample(r, pos + 1.f) - sample(r, pos - 1.f));
-        const float e = static_cast<float>(l[u]) - sample(r, pos);
-        num += e * g;
-        den += g * g;
+  const int r = kSubpixelRadius;
+  int64_t num = 0, den = 0;
+  const bool inside = x - r - 2 >= 0 && x + r + 2 < w && x - disparity - r - 2 >= 0 && x - disparity + r + 2 < w;
+  for (int dy = -kSubpixelRows; dy <= kSubpixelRows; ++dy) {
+    const int v = std::clamp(y + dy, 0, h - 1);
+    const uint8_t* l = grey_left.ptr<uint8_t>(v);
+    const uint8_t* rr = grey_right.ptr<uint8_t>(v);
+    int sum_eg = 0, sum_gg = 0;
+    if (inside) {
+      const uint8_t* lc = l + x;
+      const uint8_t* rc = rr + x - disparity;
+      for (int dx = -r; dx <= r; ++dx) {
+        const int g = 8 * (lc[dx + 1] - lc[dx - 1]) - (lc[dx + 2] - lc[dx - 2]) + 8 * (rc[dx + 1] - rc[dx - 1]) -
+                      (rc[dx + 2] - rc[dx - 2]);  // 24 x the mean gradient (five-point differences)
+        const int e = lc[dx] - rc[dx];
+        sum_eg += e * g;
+        sum_gg += g * g;
+      }
+    } else {
+      auto L = [&](int u) { return static_cast<int>(l[std::clamp(u, 0, w - 1)]); };
+      auto R = [&](int u) { return static_cast<int>(rr[std::clamp(u, 0, w - 1)]); };
+      for (int dx = -r; dx <= r; ++dx) {
+        const int u = x + dx, ur = u - disparity;
+        const int g = 8 * (L(u + 1) - L(u - 1)) - (L(u + 2) - L(u - 2)) + 8 * (R(ur + 1) - R(ur - 1)) -
+                      (R(ur + 2) - R(ur - 2));
+        const int e = L(u) - R(ur);
+        sum_eg += e * g;
+        sum_gg += g * g;
       }
     }
-    if (!(den > 0.f)) return kNoRefinement;
-    delta -= num / den;
-    if (!(std::abs(delta) <= 1.f)) return kNoRefinement;
+    num += sum_eg;
+    den += sum_gg;
   }
-  return delta;
+  // With g = 24 gbar and e = L - R = -gbar delta:  sum e g = -24 gbar^2 delta, sum g g = 576 gbar^2.
+  if (den == 0) return kNoRefinement;
+  return static_cast<float>(-24.0 * static_cast<double>(num) / static_cast<double>(den));
 }
 
 void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width, int y, const cv::Mat& grey_left,

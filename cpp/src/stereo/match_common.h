@@ -28,10 +28,10 @@ int ThreadCount(int requested);
 // never depends on the thread count.
 void ParallelFor(int n, int threads, const std::function<void(int)>& fn);
 
-// Sub-pixel correction of an integer disparity at (x, y) from the 8-bit grey images (a Gauss-Newton step on
-// Gauss-Newton steps on the intensity differences in a (2 kSubpixelRadius + 1)^2 window), or kNoRefinement without gradient.
-constexpr int kSubpixelRadius = 2;
-constexpr int kSubpixelIterations = 3;
+// Sub-pixel correction of an integer disparity at (x, y) from the 8-bit grey images: one Gauss-Newton step on
+// the intensity differences in a (2 kSubpixelRadius + 1) x (2 kSubpixelRows + 1) window, or kNoRefinement.
+constexpr int kSubpixelRadius = 2;  // columns each side
+constexpr int kSubpixelRows = 1;    // rows each side
 constexpr float kNoRefinement = 1e9f;
 float RefineSubpixel(const cv::Mat& grey_left, const cv::Mat& grey_right, int x, int y, int disparity);
 // Disparity and confidence of row y from its winner-take-all (invalid = NaN / 0): uniqueness, left-right

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <condition_variable>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -92,70 +93,110 @@ void IntensityMix(const Context& c, int y, uint8_t* cost) {
   }
 }
 
-// One pass over rows [first, last] (inclusive, either order). Rows in [store_lo, store_hi) write their sums
-// into volume row (y - store_lo); other rows only warm the paths up.
-void RunPass(const Context& c, int first, int last, int paths, int store_lo, int store_hi, uint16_t* volume) {
-  const int w = c.width, dp = c.dp;
-  const size_t ls = static_cast<size_t>(dp) + 2;
-  const int step = last >= first ? 1 : -1;
-  // Right planes reversed, indices j in [jmin, jmax).
-  const int jmin = std::min(0, c.o->min_disparity);
-  const int jmax = std::max(w, w + c.o->min_disparity + dp) + 64;
-  const int span = jmax - jmin;
-  Buffer<uint8_t> rrev(static_cast<size_t>(c.nplanes) * span, 0);
-  std::vector<const uint8_t*> rrev_ptr(c.nplanes), left_ptr(c.nplanes);
-  for (int p = 0; p < c.nplanes; ++p) rrev_ptr[p] = rrev.data() + static_cast<size_t>(p) * span - jmin;
-  Buffer<uint8_t> cost(static_cast<size_t>(w) * dp + 64);
-  Buffer<uint16_t> scratch_sum(static_cast<size_t>(w) * dp);
-  Buffer<uint16_t> rows(6 * static_cast<size_t>(w) * ls, sgm::kInf), mins(6 * static_cast<size_t>(w), 0);
-  Buffer<uint16_t> h_buf(2 * ls + 32, sgm::kInf), zeros(ls, 0);
-  sgm::PassRowArgs a{};
-  a.width = w;
-  a.dp = dp;
-  a.d = c.d;
-  a.pad_mask = c.pad_mask.data();
-  a.p1 = static_cast<uint16_t>(c.o->p1);
-  a.p2_lut = c.p2_lut.data();
-  a.paths = paths;
-  a.h_buf = stereo_detail::Align64(h_buf.data());
-  a.zeros = zeros.data() + 1;
-  for (int r = 0; r < 3; ++r) {
-    a.rows[r].prev_l = rows.data() + (2 * r) * w * ls;
-    a.rows[r].cur_l = rows.data() + (2 * r + 1) * w * ls;
-    a.rows[r].prev_min = mins.data() + (2 * r) * w;
-    a.rows[r].cur_min = mins.data() + (2 * r + 1) * w;
-  }
-  for (int y = first;; y += step) {
-    for (int p = 0; p < c.nplanes; ++p) {
-      const uint8_t* src = c.Plane(c.planes_right, p, y);
-      uint8_t* dst = rrev.data() + static_cast<size_t>(p) * span - jmin;
-      for (int j = 0; j < w; ++j) dst[j] = src[w - 1 - j];
-      left_ptr[p] = c.Plane(c.planes_left, p, y);
+// One aggregation pass (top-down or bottom-up) that can be run in pieces: its path buffers persist between
+// calls to Rows. Each row's sum either goes into the shared volume (the half of the strip this pass reaches
+// first) or is added to the other pass's stored sum for that row and decided on the spot (winner-take-all and
+// post-processing): every volume row is written once and read once, and the volume holds one strip only.
+class Pass {
+ public:
+  Pass(const Context& c, int first, int step, int paths) : c_(c), y_(first), first_(first), step_(step) {
+    const int w = c.width, dp = c.dp;
+    ls_ = static_cast<size_t>(std::max(dp, 0)) + 2;
+    // Right planes reversed, indices j in [jmin, jmax).
+    jmin_ = std::min(0, c.o->min_disparity);
+    const int jmax = std::max(w, w + c.o->min_disparity + dp) + 64;
+    span_ = jmax - jmin_;
+    rrev_.assign(static_cast<size_t>(c.nplanes) * span_, 0);
+    rrev_ptr_.resize(c.nplanes);
+    left_ptr_.resize(c.nplanes);
+    for (int p = 0; p < c.nplanes; ++p) rrev_ptr_[p] = rrev_.data() + static_cast<size_t>(p) * span_ - jmin_;
+    cost_.resize(static_cast<size_t>(w) * dp + 64);
+    sum_.resize(static_cast<size_t>(w) * dp + 32);
+    rows_.assign(6 * static_cast<size_t>(w) * ls_, sgm::kInf);
+    mins_.assign(6 * static_cast<size_t>(w), 0);
+    h_buf_.assign(2 * ls_ + 32, sgm::kInf);
+    zeros_.assign(ls_, 0);
+    tscratch_.resize(3 * static_cast<size_t>(dp) + 32);
+    rscratch_.resize(static_cast<size_t>(w) + dp);
+    wta_.resize(w);
+    right_best_.resize(w);
+    a_.width = w;
+    a_.dp = dp;
+    a_.d = c.d;
+    a_.pad_mask = c.pad_mask.data();
+    a_.p1 = static_cast<uint16_t>(c.o->p1);
+    a_.p2_lut = c.p2_lut.data();
+    a_.paths = paths;
+    // 8-bit path costs when they cannot reach 255 (exact: the same values as 16-bit, twice the lanes).
+    a_.narrow = c.k->has_narrow && c.invalid_cost + c.o->p2 <= sgm::kMaxNarrow;
+    a_.h_buf = stereo_detail::Align64(h_buf_.data());
+    a_.zeros = a_.narrow ? static_cast<const void*>(reinterpret_cast<const uint8_t*>(zeros_.data()) + 1)
+                         : static_cast<const void*>(zeros_.data() + 1);
+    for (int r = 0; r < 3; ++r) {
+      a_.rows[r].prev_l = rows_.data() + (2 * r) * w * ls_;
+      a_.rows[r].cur_l = rows_.data() + (2 * r + 1) * w * ls_;
+      a_.rows[r].prev_min = mins_.data() + (2 * r) * w;
+      a_.rows[r].cur_min = mins_.data() + (2 * r + 1) * w;
     }
-    c.k->cost_row(left_ptr.data(), rrev_ptr.data(), c.nplanes, w, c.o->min_disparity, c.d, dp, c.invalid_cost,
-                  cost.data());
-    IntensityMix(c, y, cost.data());
-    a.cost = cost.data();
-    a.grey = c.grey8_left.ptr<uint8_t>(y);
-    a.first_row = y == first;
-    a.grey_prev = a.first_row ? a.grey : c.grey8_left.ptr<uint8_t>(y - step);
-    const bool store = y >= store_lo && y < store_hi;
-    a.sum = store ? volume + static_cast<size_t>(y - store_lo) * w * dp : scratch_sum.data();
-    c.k->pass_row(a);
-    for (auto& r : a.rows) {
-      std::swap(r.prev_l, r.cur_l);
-      std::swap(r.prev_min, r.cur_min);
-    }
-    if (y == last) break;
   }
-}
+
+  // Runs `count` rows. Rows inside [store_lo, store_hi) store their sums at volume row (y - volume_y0);
+  // rows inside [decide_lo, decide_hi) are decided with the stored sums of the other pass; others warm up.
+  void Rows(int count, int store_lo, int store_hi, int decide_lo, int decide_hi, uint16_t* volume, int volume_y0,
+            cv::Mat* disparity, cv::Mat* confidence) {
+    const int w = c_.width, dp = c_.dp;
+    for (int i = 0; i < count; ++i, y_ += step_) {
+      const int y = y_;
+      for (int p = 0; p < c_.nplanes; ++p) {
+        const uint8_t* src = c_.Plane(c_.planes_right, p, y);
+        uint8_t* dst = rrev_.data() + static_cast<size_t>(p) * span_ - jmin_;
+        for (int j = 0; j < w; ++j) dst[j] = src[w - 1 - j];
+        left_ptr_[p] = c_.Plane(c_.planes_left, p, y);
+      }
+      c_.k->cost_row(left_ptr_.data(), rrev_ptr_.data(), c_.nplanes, w, c_.o->min_disparity, c_.d, dp,
+                     c_.invalid_cost, cost_.data());
+      IntensityMix(c_, y, cost_.data());
+      a_.cost = cost_.data();
+      a_.grey = c_.grey8_left.ptr<uint8_t>(y);
+      a_.first_row = y == first_;
+      a_.grey_prev = a_.first_row ? a_.grey : c_.grey8_left.ptr<uint8_t>(y - step_);
+      uint16_t* row = volume + static_cast<size_t>(y - volume_y0) * w * dp;
+      const bool store = y >= store_lo && y < store_hi;
+      a_.sum = store ? row : sum_.data();
+      c_.k->pass_row(a_);
+      for (auto& r : a_.rows) {
+        std::swap(r.prev_l, r.cur_l);
+        std::swap(r.prev_min, r.cur_min);
+      }
+      if (y >= decide_lo && y < decide_hi) {
+        c_.k->wta_row(sum_.data(), row, w, c_.o->min_disparity, c_.d, dp, stereo_detail::Align64(tscratch_.data()),
+                      rscratch_.data(), wta_.data(), right_best_.data());
+        stereo_detail::FinalizeRow(wta_.data(), right_best_.data(), w, y, c_.grey8_left, c_.grey8_right, *c_.o,
+                                   disparity->ptr<float>(y), confidence->ptr<float>(y));
+      }
+    }
+  }
+
+ private:
+  const Context& c_;
+  int y_, first_, step_;
+  size_t ls_;
+  int jmin_, span_;
+  Buffer<uint8_t> rrev_, cost_;
+  std::vector<const uint8_t*> rrev_ptr_, left_ptr_;
+  Buffer<uint16_t> sum_, rows_, mins_, h_buf_, zeros_, tscratch_;
+  Buffer<uint32_t> rscratch_;
+  Buffer<sgm::WtaPixel> wta_;
+  Buffer<int16_t> right_best_;
+  sgm::PassRowArgs a_{};
+};
 
 }  // namespace
 
 struct StereoSGM::Workspace {
   std::mutex mutex;
   RawBuffer<uint8_t> planes_left, planes_right;
-  RawBuffer<uint16_t> volume_a, volume_b;
+  RawBuffer<uint16_t> volume;  // one strip of summed path costs: upper half from pass A, lower half from B
 };
 
 StereoSGM::StereoSGM(const StereoSGMOptions& options)
@@ -240,45 +281,62 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
   const std::vector<sgm::Strip> strips = sgm::PlanStrips(c.width, c.height, c.d);
   size_t max_rows = 0;
   for (const auto& s : strips) max_rows = std::max<size_t>(max_rows, s.end - s.begin);
-  uint16_t* vol_a = ws.volume_a.Get(max_rows * c.width * c.dp);
-  uint16_t* vol_b = ws.volume_b.Get(max_rows * c.width * c.dp);
+  uint16_t* volume = ws.volume.Get(max_rows * c.width * c.dp);
   for (const sgm::Strip& s : strips) {
-    // Pass A runs top-down from the warm-up row above the strip, pass B bottom-up from the one below.
-    auto pass_a = [&] { RunPass(c, s.warm_begin, s.end - 1, paths_a, s.begin, s.end, vol_a); };
-    auto pass_b = [&] { RunPass(c, s.warm_end - 1, s.begin, paths_b, s.begin, s.end, vol_b); };
+    // Pass A runs top-down from the warm-up rows above the strip and stores the upper half [begin, mid); pass B
+    // runs bottom-up from below it and stores the lower half [mid, end). Each then carries on into the other's
+    // half, deciding those rows from its own sums plus the stored ones.
+    const int mid = s.begin + (s.end - s.begin) / 2;
+    Pass a(c, s.warm_begin, +1, paths_a), b(c, s.warm_end - 1, -1, paths_b);
+    auto a_first = [&] { a.Rows(mid - s.warm_begin, s.begin, mid, 0, 0, volume, s.begin, nullptr, nullptr); };
+    auto b_first = [&] { b.Rows(s.warm_end - mid, mid, s.end, 0, 0, volume, s.begin, nullptr, nullptr); };
+    auto a_second = [&] { a.Rows(s.end - mid, 0, 0, mid, s.end, volume, s.begin, &disparity, &confidence); };
+    auto b_second = [&] { b.Rows(mid - s.begin, 0, 0, s.begin, mid, volume, s.begin, &disparity, &confidence); };
     if (threads >= 2) {
+      // Thread B waits for A's half before its second part, and A for B's: one rendezvous in the middle.
+      std::mutex m;
+      std::condition_variable cv;
+      int halves_done = 0;
+      auto half_done_then_wait = [&] {
+        std::unique_lock<std::mutex> lock(m);
+        ++halves_done;
+        cv.notify_all();
+        cv.wait(lock, [&] { return halves_done == 2; });
+      };
       std::exception_ptr error;
       std::thread tb([&] {
         try {
-          pass_b();
+          b_first();
+          half_done_then_wait();
+          b_second();
         } catch (...) {
           error = std::current_exception();
+          std::lock_guard<std::mutex> lock(m);
+          halves_done = 2;  // release A
+          cv.notify_all();
         }
       });
-      pass_a();
+      try {
+        a_first();
+        half_done_then_wait();
+        a_second();
+      } catch (...) {
+        {
+          std::lock_guard<std::mutex> lock(m);
+          halves_done = 2;
+          cv.notify_all();
+        }
+        tb.join();
+        throw;
+      }
       tb.join();
       if (error) std::rethrow_exception(error);
     } else {
-      pass_a();
-      pass_b();
+      a_first();
+      b_first();
+      a_second();
+      b_second();
     }
-    const int nrows = s.end - s.begin;
-    const int chunk = 8;  // rows per task: amortises the scratch buffers
-    stereo_detail::ParallelFor((nrows + chunk - 1) / chunk, threads, [&](int task) {
-      Buffer<uint16_t> total(3 * static_cast<size_t>(c.dp) + 32);
-      uint16_t* tscratch = stereo_detail::Align64(total.data());
-      Buffer<uint32_t> rscratch(static_cast<size_t>(c.width) + c.dp);
-      Buffer<sgm::WtaPixel> wta(c.width);
-      Buffer<int16_t> right_best(c.width);
-      for (int r = task * chunk; r < std::min(nrows, (task + 1) * chunk); ++r) {
-        const size_t off = static_cast<size_t>(r) * c.width * c.dp;
-        c.k->wta_row(vol_a + off, vol_b + off, c.width, o.min_disparity, c.d, c.dp, tscratch, rscratch.data(),
-                     wta.data(), right_best.data());
-        const int y = s.begin + r;
-        stereo_detail::FinalizeRow(wta.data(), right_best.data(), c.width, y, c.grey8_left, c.grey8_right, o,
-                                   disparity.ptr<float>(y), confidence.ptr<float>(y));
-      }
-    });
   }
   return stereo_detail::FinishResult(disparity, confidence, outputs, o);
 }

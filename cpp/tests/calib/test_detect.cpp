@@ -75,24 +75,32 @@ CvCalibration CalibrateWithOpenCv(const std::vector<Detection>& detections, cons
 
 // A chessboard rendered through the homography H (board square units -> pixels): squares of side 1 with the
 // board spanning [0, cols + 1] x [0, rows + 1], square (0, 0) dark, white surround; inner corner (c, r) at
-// board point (c + 1, r + 1). Anti-aliased by s x s supersampling (s even: no sample on the pixel centre, where
-// an edge through it would be counted on one side only), then Gaussian blur (float, 0..255).
-cv::Mat RenderClean(cv::Size size, const Eigen::Matrix3d& H, int cols, int rows, double blur, int s = 6) {
+// board point (c + 1, r + 1). Anti-aliased by 288 point samples per pixel: a 144-point Fibonacci lattice and its
+// point reflection. A regular s x s grid would quantise axis-aligned edges to 1/(2s) px and, for odd s, put
+// samples on edges through pixel centres; this set is point-symmetric and has 288 distinct x and y offsets.
+// Then a Gaussian blur (float, 0..255).
+cv::Mat RenderClean(cv::Size size, const Eigen::Matrix3d& H, int cols, int rows, double blur) {
   const Eigen::Matrix3d Hinv = H.inverse();
+  constexpr int kN = 144, kA = 89;
+  std::vector<Eigen::Vector2d> offsets;
+  for (int k = 0; k < kN; ++k) {
+    const Eigen::Vector2d o((k + 0.5) / kN - 0.5, ((kA * k) % kN + 0.5) / kN - 0.5);
+    offsets.push_back(o);
+    offsets.push_back(-o);
+  }
   cv::Mat img(size, CV_32F);
   const double dark = 40, bright = 210;
   for (int y = 0; y < size.height; ++y)
     for (int x = 0; x < size.width; ++x) {
       double sum = 0;
-      for (int j = 0; j < s; ++j)
-        for (int i = 0; i < s; ++i) {
-          const Eigen::Vector3d q(x - 0.5 + (i + 0.5) / s, y - 0.5 + (j + 0.5) / s, 1.0);
-          const Eigen::Vector2d b = (Hinv * q).hnormalized();
-          const bool on = b.x() >= 0 && b.y() >= 0 && b.x() < cols + 1 && b.y() < rows + 1;
-          const bool is_dark = on && ((static_cast<int>(std::floor(b.x())) + static_cast<int>(std::floor(b.y()))) % 2 == 0);
-          sum += is_dark ? dark : bright;
-        }
-      img.at<float>(y, x) = static_cast<float>(sum / (s * s));
+      // Board coordinates are affine in the pixel offset only approximately; map every sample exactly.
+      for (const auto& o : offsets) {
+        const Eigen::Vector2d b = (Hinv * Eigen::Vector3d(x + o.x(), y + o.y(), 1.0)).hnormalized();
+        const bool on = b.x() >= 0 && b.y() >= 0 && b.x() < cols + 1 && b.y() < rows + 1;
+        const bool is_dark = on && ((static_cast<int>(std::floor(b.x())) + static_cast<int>(std::floor(b.y()))) % 2 == 0);
+        sum += is_dark ? dark : bright;
+      }
+      img.at<float>(y, x) = static_cast<float>(sum / offsets.size());
     }
   if (blur > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur);
   return img;
@@ -309,7 +317,8 @@ RefinerStats MeasureRendered(double blur, double noise, int seeds) {
   const Target target = Target::Chessboard(cols, rows, 0.025);
   RefinerStats st;
   std::vector<Eigen::Vector2d> errors;
-  const double poses[][4] = {{38, 0.0, 0.0, 0.0}, {30, 0.5, -0.3, 0.2}, {28, -0.6, 0.4, -0.4}, {45, 0.3, 0.6, 1.0}};
+  // Square size (px), tilts and roll (rad); every pose is rolled so no edge is parallel to the pixel grid.
+  const double poses[][4] = {{38, 0.05, 0.0, 0.13}, {30, 0.5, -0.3, 0.2}, {28, -0.6, 0.4, -0.4}, {45, 0.3, 0.6, 1.0}};
   for (const auto& pose : poses) {
     const Eigen::Matrix3d H = BoardHomography(cols, rows, pose[0], pose[1], pose[2], pose[3], size);
     const cv::Mat clean = RenderClean(size, H, cols, rows, blur);
@@ -360,6 +369,61 @@ TEST(RefineCorners, BadArgumentsThrow) {
   const auto sigma = RefineCorners(image, points, {5.0});
   EXPECT_EQ(points[0], Eigen::Vector2d(50, 50));
   EXPECT_TRUE(std::isnan(sigma[0]));
+}
+
+// A frontal, axis-aligned board rendered exactly: the checker is s(u) s(v) with s a +-1 square wave, so a
+// pixel's box average is the product of two 1-D integrals. Corners at sub-pixel phase (t, t).
+cv::Mat RenderFrontalExact(double t, double square, double blur) {
+  const double origin = 50 + t;
+  auto box = [&](double x) {  // integral of s over the pixel [x - 0.5, x + 0.5]
+    double acc = 0, a = x - 0.5 - origin;
+    const double hi = x + 0.5 - origin;
+    while (a < hi - 1e-12) {
+      const double next = std::min(hi, (std::floor(a / square + 1e-12) + 1) * square);
+      const long k = static_cast<long>(std::floor((a + next) / (2 * square)));
+      acc += (k % 2 == 0 ? 1.0 : -1.0) * (next - a);
+      a = next;
+    }
+    return acc;
+  };
+  cv::Mat img(300, 300, CV_32F);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) img.at<float>(y, x) = static_cast<float>(125 - 85 * box(x) * box(y));
+  if (blur > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur);
+  return img;  // float: no quantisation, so only the refiner's own phase dependence remains
+}
+
+// Pixel locking: the error that depends on where the corner falls inside its pixel (interpolating a sampled
+// edge). Phases 0 and 0.5 are exact by symmetry; elsewhere ours stays well below cornerSubPix's.
+TEST(RefineCorners, PixelLockingIsSmallerThanCornerSubPix) {
+  const double square = 40;
+  for (double blur : {0.7, 1.2}) {
+    double ours_max = 0, theirs_max = 0;
+    for (double t : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7}) {
+      const cv::Mat img = RenderFrontalExact(t, square, blur);
+      std::vector<Eigen::Vector2d> truth, refined;
+      for (int r = 1; r <= 4; ++r)
+        for (int c = 1; c <= 4; ++c) {
+          truth.emplace_back(50 + t + c * square, 50 + t + r * square);
+          refined.push_back(truth.back() + Eigen::Vector2d(0.6, -0.4));
+        }
+      std::vector<cv::Point2f> cv_pts = ToCv(refined);
+      RefineCorners(img, refined, std::vector<double>(refined.size(), 0.7 * square));
+      cv::cornerSubPix(img, cv_pts, cv::Size(12, 12), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-5));
+      double ours = 0, theirs = 0;
+      for (size_t k = 0; k < truth.size(); ++k) {
+        ours = std::max(ours, (refined[k] - truth[k]).norm());
+        theirs = std::max(theirs, (Eigen::Vector2d(cv_pts[k].x, cv_pts[k].y) - truth[k]).norm());
+      }
+      if (t == 0.0 || t == 0.5) EXPECT_LT(ours, 1e-3) << "phase " << t;
+      ours_max = std::max(ours_max, ours);
+      theirs_max = std::max(theirs_max, theirs);
+    }
+    std::printf("pixel locking, blur %.1f px: ours %.4f px, cornerSubPix(12,12) %.4f px\n", blur, ours_max, theirs_max);
+    EXPECT_LT(ours_max, 0.03) << "blur " << blur;
+    EXPECT_LT(ours_max, 0.6 * theirs_max) << "blur " << blur;
+  }
 }
 
 // Our refiner against cv::cornerSubPix with the same adaptive window and start, on known corners.

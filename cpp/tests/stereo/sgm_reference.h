@@ -5,8 +5,8 @@
 // optional intensity term, path aggregation
 //   L_r(p, d) = C(p, d) + min(L_r(p-r, d), L_r(p-r, d±1) + P1, min_k L_r(p-r, k) + P2') - min_k L_r(p-r, k)
 // (L_r = C where p - r is outside the image; d outside [0, D) is +inf), P2' from the intensity step,
-// winner-take-all, uniqueness, left-right check and the sub-pixel step (3 Gauss-Newton iterations on 5x5
-// intensity differences with linear interpolation, parabola through the costs when that fails).
+// winner-take-all, uniqueness, left-right check and the sub-pixel step (one Gauss-Newton step on 5x3
+// intensity differences, a parabola through the costs when that moves by more than 1 px or has no gradient).
 #include <opencv2/core.hpp>
 
 #include <algorithm>
@@ -19,33 +19,23 @@
 
 namespace stereorig::reference {
 
-inline float Interpolate(const cv::Mat& img, int v, float pos) {
-  const int w = img.cols;
-  const float fl = std::floor(pos), f = pos - fl;
-  const int i = static_cast<int>(fl);
-  return (1.f - f) * static_cast<float>(img.at<uint8_t>(v, std::clamp(i, 0, w - 1))) +
-         f * static_cast<float>(img.at<uint8_t>(v, std::clamp(i + 1, 0, w - 1)));
-}
-
-// Sub-pixel offset of disparity d at (x, y), or NaN when it fails (no gradient, or a step beyond 1 px).
+// Sub-pixel offset of disparity d at (x, y): one Gauss-Newton step on 5x3 intensity differences with the
+// symmetric five-point gradient, or NaN without gradient.
 inline float GaussNewtonOffset(const cv::Mat& left, const cv::Mat& right, int x, int y, int d) {
-  float delta = 0.f;
-  for (int it = 0; it < 3; ++it) {
-    float num = 0.f, den = 0.f;
-    for (int dy = -2; dy <= 2; ++dy)
-      for (int dx = -2; dx <= 2; ++dx) {
-        const int v = std::clamp(y + dy, 0, left.rows - 1), u = std::clamp(x + dx, 0, left.cols - 1);
-        const float pos = static_cast<float>(u - d) - delta;
-        const float g = 0.5f * (Interpolate(right, v, pos + 1.f) - Interpolate(right, v, pos - 1.f));
-        const float e = static_cast<float>(left.at<uint8_t>(v, u)) - Interpolate(right, v, pos);
-        num += e * g;
-        den += g * g;
-      }
-    if (!(den > 0.f)) return NAN;
-    delta -= num / den;
-    if (!(std::abs(delta) <= 1.f)) return NAN;
-  }
-  return delta;
+  auto L = [&](int v, int u) { return static_cast<int>(left.at<uint8_t>(std::clamp(v, 0, left.rows - 1), std::clamp(u, 0, left.cols - 1))); };
+  auto R = [&](int v, int u) { return static_cast<int>(right.at<uint8_t>(std::clamp(v, 0, left.rows - 1), std::clamp(u, 0, left.cols - 1))); };
+  long num = 0, den = 0;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -2; dx <= 2; ++dx) {
+      const int v = y + dy, u = x + dx, ur = u - d;
+      const int gl = 8 * (L(v, u + 1) - L(v, u - 1)) - (L(v, u + 2) - L(v, u - 2));
+      const int gr = 8 * (R(v, ur + 1) - R(v, ur - 1)) - (R(v, ur + 2) - R(v, ur - 2));
+      const int g = gl + gr, e = L(v, u) - R(v, ur);
+      num += e * g;
+      den += g * g;
+    }
+  if (den == 0) return NAN;
+  return static_cast<float>(-24.0 * static_cast<double>(num) / static_cast<double>(den));
 }
 
 // grey: CV_8UC1 left and right. Returns CV_32F, NaN invalid (before speckle filter and filling).
@@ -155,7 +145,7 @@ inline cv::Mat ReferenceSGM(const cv::Mat& left, const cv::Mat& right, const Ste
       if (o.subpixel && before != big && after != big) {
         const float gn = GaussNewtonOffset(left, right, x, y, dmin + best);
         const long rise = before + after - 2 * m;
-        if (!std::isnan(gn)) d += gn;
+        if (std::abs(gn) <= 1.f) d += gn;
         else if (rise > 0) d += 0.5f * static_cast<float>(before - after) / static_cast<float>(rise);
       }
       out.at<float>(y, x) = d;

@@ -109,9 +109,9 @@ def rectify_pair(calib_path: str, left: Image, right: Image) -> Tuple[Image, Ima
 
 def colours_of(image: Image) -> npt.NDArray[np.uint8]:
     """RGB uint8 colours of an image (grey repeated, 16-bit scaled down)."""
-    img = image
+    img: npt.NDArray[np.generic] = image
     if img.dtype == np.uint16:
-        img = (img >> 8).astype(np.uint8)
+        img = (img.astype(np.uint32) // 256).astype(np.uint8)
     if img.ndim == 2:
         img = np.repeat(img[:, :, None], 3, axis=2)
     return np.ascontiguousarray(img[:, :, :3]).astype(np.uint8)

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -34,24 +35,27 @@ struct Detection {
   bool found = false;
   std::vector<Eigen::Vector2d> points;  // pixels (pixel centres at integer coordinates)
   std::vector<int> ids;                 // corner ids into Target::ObjectPoints(), same order as points
-  std::string method;                   // "sb", "classic", "charuco" (+ "+refined")
+  std::string method;                   // "sb", "classic" or "charuco", + "+symmetry" when refined
   std::string message;                  // why nothing was found, or notes (e.g. an unresolved symmetry)
-  // Per corner: the refiner's estimate of its 1-sigma position noise (pixels, isotropic), NaN when unrefined.
+  // Per corner: the refiner's estimate of its 1-sigma position noise from image noise alone (pixels,
+  // isotropic; NaN when unrefined). Approximate: 0.6-0.8 x the true error on rendered boards, and blind to
+  // systematic errors (JPEG, board flatness), so not a calibration weight.
   std::vector<double> sigma;
   // The per-image quality used to choose between chessboard detectors: RMS distance (pixels) of each corner
   // from its prediction by a cubic polynomial in the grid indices fitted to the corners within two rows and
   // columns (follows perspective and lens distortion; lower is better; NaN if too few neighbours, and for
   // ChArUco).
-  double grid_residual = 0.0;
+  double grid_residual = std::numeric_limits<double>::quiet_NaN();
 };
 
-// Finds the target in one image: 8-bit or 16-bit, grey, RGB or RGBA (stereorig's RGB channel order).
-// No board -> found = false with a message; throws InvalidArgument only for an invalid target or empty /
-// unsupported image.
+// Finds the target in one image: 8-bit, 16-bit or float32, grey, RGB or RGBA (stereorig's RGB channel order;
+// 16-bit and float are min-max stretched for OpenCV's detectors). No board -> found = false with a message;
+// throws InvalidArgument only for an invalid target or options, or an empty / unsupported image.
 Detection Detect(const cv::Mat& image, const Target& target, const DetectOptions& options = {});
 
 // Detect() over many images on `threads` worker threads (0: std::thread::hardware_concurrency()). Never
-// throws for an image without a board (found = false, message); a bad target throws before any work.
+// throws for an image without a board or an unusable image (found = false, message naming the image index);
+// a bad target or options throw before any work. Results are in the order of `images`.
 std::vector<Detection> DetectMany(const std::vector<cv::Mat>& images, const Target& target,
                                   const DetectOptions& options = {}, int threads = 0);
 

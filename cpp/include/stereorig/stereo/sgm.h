@@ -78,7 +78,8 @@ class StereoBlockMatcher {
   StereoBlockOptions options_;
 };
 
-// SIMD code paths this CPU runs, best first; the last one, "emu128", is the portable path any compiler builds.
+// SIMD code paths this CPU runs, best first (e.g. "avx3_dl", "avx3", "avx2", "sse4", "ssse3"); the last one
+// ("scalar" here, Highway's portable target) is the path any compiler builds.
 std::vector<std::string> StereoSimdTargets();
 
 }  // namespace stereorig

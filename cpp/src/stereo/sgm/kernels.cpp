@@ -152,60 +152,165 @@ HWY_INLINE V SlideUp1x32(D d, V lower, V cur) {
 #endif
 }
 
+// Byte versions of the slides (8-bit path costs): cross-block byte shifts by alignr on x86.
+template <class D, class V>
+HWY_INLINE V SlideUp1x8(D d, V lower, V cur) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  (void)d;
+  const __m512i t = _mm512_alignr_epi32(cur.raw, lower.raw, 12);  // each 128-bit block: the one before it
+  return V{_mm512_alignr_epi8(cur.raw, t, 15)};
+#elif HWY_TARGET == HWY_AVX2
+  (void)d;
+  const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
+  return V{_mm256_alignr_epi8(cur.raw, t, 15)};
+#elif HWY_TARGET == HWY_SCALAR
+  (void)d, (void)cur;
+  return lower;
+#else
+  return hn::CombineShiftRightBytes<15>(d, cur, lower);
+#endif
+}
+
+template <class D, class V>
+HWY_INLINE V SlideDown1x8(D d, V cur, V upper) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  (void)d;
+  const __m512i t = _mm512_alignr_epi32(upper.raw, cur.raw, 4);  // each 128-bit block: the one after it
+  return V{_mm512_alignr_epi8(t, cur.raw, 1)};
+#elif HWY_TARGET == HWY_AVX2
+  (void)d;
+  const __m256i t = _mm256_permute2x128_si256(cur.raw, upper.raw, 0x21);
+  return V{_mm256_alignr_epi8(t, cur.raw, 1)};
+#elif HWY_TARGET == HWY_SCALAR
+  (void)d, (void)cur;
+  return upper;
+#else
+  return hn::CombineShiftRightBytes<1>(d, upper, cur);
+#endif
+}
+
+// Min of all u8 lanes (not on the scalar target): halve to 128 bits, pair bytes, then MinLane of u16.
+template <class D, class V>
+HWY_INLINE uint16_t MinLane8(D d, V v) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  const hn::Half<D> dh;
+  const hn::Half<decltype(dh)> dq;
+  const auto v256 = hn::Min(hn::LowerHalf(dh, v), hn::UpperHalf(dh, v));
+  const auto v128 = hn::Min(hn::LowerHalf(dq, v256), hn::UpperHalf(dq, v256));
+#elif HWY_TARGET == HWY_AVX2
+  const hn::Half<D> dq;
+  const auto v128 = hn::Min(hn::LowerHalf(dq, v), hn::UpperHalf(dq, v));
+#else
+  const D dq = d;
+  const V v128 = v;
+#endif
+  (void)d;
+  const hn::Repartition<uint16_t, decltype(dq)> dw;
+  const auto w = hn::BitCast(dw, v128);
+  const auto m = hn::Min(hn::And(w, hn::Set(dw, 0xFF)), hn::ShiftRight<8>(w));
+  return hn::GetLane(hn::MinOfLanes(dw, m));
+}
+
 // NP paths at one pixel, fused so the cost is loaded once and their sum stored once:
 //   out_k = C + min(prev_k, prev_k(d +- 1) + P1, min_prev_k + P2_k) - min_prev_k,  out_min_k = min(out_k).
 // A path that starts at this pixel passes an all-zero prev (and min 0), which gives out = C.
 // Path 0 is the horizontal one: its prev/out are plain dp-lane buffers (no sentinels), neighbours by slides.
-template <int NP>
-HWY_INLINE void FusedStep(const uint8_t* c, const uint16_t* const* prev, const uint16_t* prev_min,
-                          const uint16_t* p2, uint16_t* const* out, uint16_t* out_min, uint16_t p1,
-                          const uint16_t* pad_mask, int d, int dp, uint16_t* sum) {
-  const hn::ScalableTag<uint16_t> d16;
-  const hn::Rebind<uint8_t, decltype(d16)> d8;
-  using V = hn::Vec<decltype(d16)>;
-  const int n = static_cast<int>(hn::Lanes(d16));
-  const V vp1 = hn::Set(d16, p1);
-  const V vinf = hn::Set(d16, kInf);
+// T: the path-cost lane type, uint16_t or (narrow) uint8_t; both give the same values (no overflow is possible
+// in 8 bits when C + P2 <= kMaxNarrow, and 255 acts as infinity); the sum is 16-bit either way.
+template <typename T, int NP>
+HWY_INLINE void FusedStep(const uint8_t* c, const T* const* prev, const uint16_t* prev_min, const uint16_t* p2,
+                          T* const* out, uint16_t* out_min, uint16_t p1, const uint16_t* pad_mask, int d, int dp,
+                          uint16_t* sum) {
+  const hn::ScalableTag<T> dt;
+  using V = hn::Vec<decltype(dt)>;
+  const int n = static_cast<int>(hn::Lanes(dt));
+  const T inf = static_cast<T>(~T(0));
+  const V vp1 = hn::Set(dt, static_cast<T>(p1));
+  const V vinf = hn::Set(dt, inf);
   V vmin[NP], vcap[NP], vpmin[NP];
   for (int k = 0; k < NP; ++k) {
     vmin[k] = vinf;
-    vcap[k] = hn::Set(d16, static_cast<uint16_t>(prev_min[k] + p2[k]));
-    vpmin[k] = hn::Set(d16, prev_min[k]);
+    vcap[k] = hn::Set(dt, static_cast<T>(std::min<int>(inf, prev_min[k] + p2[k])));
+    vpmin[k] = hn::Set(dt, static_cast<T>(prev_min[k]));
   }
-  V h_lower = vinf, h_cur = hn::LoadU(d16, prev[0]);
+  V h_lower = vinf, h_cur = hn::LoadU(dt, prev[0]);
+  // Highway's Iota builds its vector through memory: make it once (only the padded last chunk needs it).
+  const V iota = sizeof(T) == 1 && dp > d ? hn::Iota(dt, 0) : hn::Zero(dt);
   for (int i = 0; i < dp; i += n) {
-    const V cv = hn::PromoteTo(d16, hn::LoadU(d8, c + i));
+    V cv;
+    if constexpr (sizeof(T) == 1) {
+      cv = hn::LoadU(dt, c + i);
+    } else {
+      const hn::Rebind<uint8_t, decltype(dt)> d8;
+      cv = hn::PromoteTo(dt, hn::LoadU(d8, c + i));
+    }
     const bool pad = i + n > d;
-    const V mask = pad ? hn::LoadU(d16, pad_mask + i) : hn::Zero(d16);
-    const V h_upper = i + n < dp ? hn::LoadU(d16, prev[0] + i + n) : vinf;
-    V total;
+    V mask = hn::Zero(dt);
+    if (pad) {
+      if constexpr (sizeof(T) == 1) {
+        mask = hn::IfThenElseZero(hn::Lt(iota, hn::Set(dt, static_cast<T>(std::max(0, d - i)))), vinf);
+        mask = hn::Xor(mask, vinf);  // all bits set in the lanes at or past d
+      } else {
+        mask = hn::LoadU(dt, pad_mask + i);
+      }
+    }
+    const V h_upper = i + n < dp ? hn::LoadU(dt, prev[0] + i + n) : vinf;
+    V vals[NP];
     {
-      const V lm = hn::SaturatedAdd(SlideUp1(d16, h_lower, h_cur), vp1);
-      const V lp = hn::SaturatedAdd(SlideDown1(d16, h_cur, h_upper), vp1);
-      const V t = hn::Min(hn::Min(h_cur, hn::Min(lm, lp)), vcap[0]);
-      V v = hn::Add(cv, hn::Sub(t, vpmin[0]));
-      if (pad) v = hn::Or(v, mask);
-      hn::StoreU(v, d16, out[0] + i);
-      vmin[0] = hn::Min(vmin[0], v);
-      total = v;
+      V lm, lp;
+      if constexpr (sizeof(T) == 1) {
+        lm = SlideUp1x8(dt, h_lower, h_cur);
+        lp = SlideDown1x8(dt, h_cur, h_upper);
+      } else {
+        lm = SlideUp1(dt, h_lower, h_cur);
+        lp = SlideDown1(dt, h_cur, h_upper);
+      }
+      const V t = hn::Min(hn::Min(h_cur, hn::Min(hn::SaturatedAdd(lm, vp1), hn::SaturatedAdd(lp, vp1))), vcap[0]);
+      vals[0] = hn::Add(cv, hn::Sub(t, vpmin[0]));
     }
     h_lower = h_cur;
     h_cur = h_upper;
     for (int k = 1; k < NP; ++k) {
-      const uint16_t* pr = prev[k] + i;
-      const V l0 = hn::LoadU(d16, pr);
-      const V lm = hn::SaturatedAdd(hn::LoadU(d16, pr - 1), vp1);
-      const V lp = hn::SaturatedAdd(hn::LoadU(d16, pr + 1), vp1);
+      const T* pr = prev[k] + i;
+      const V l0 = hn::LoadU(dt, pr);
+      const V lm = hn::SaturatedAdd(hn::LoadU(dt, pr - 1), vp1);
+      const V lp = hn::SaturatedAdd(hn::LoadU(dt, pr + 1), vp1);
       const V t = hn::Min(hn::Min(l0, hn::Min(lm, lp)), vcap[k]);
-      V v = hn::Add(cv, hn::Sub(t, vpmin[k]));
-      if (pad) v = hn::Or(v, mask);
-      hn::StoreU(v, d16, out[k] + i);
-      vmin[k] = hn::Min(vmin[k], v);
-      total = hn::Add(total, v);
+      vals[k] = hn::Add(cv, hn::Sub(t, vpmin[k]));
     }
-    hn::StoreU(total, d16, sum + i);
+    for (int k = 0; k < NP; ++k) {
+      if (pad) vals[k] = hn::Or(vals[k], mask);
+      hn::StoreU(vals[k], dt, out[k] + i);
+      vmin[k] = hn::Min(vmin[k], vals[k]);
+    }
+    if constexpr (sizeof(T) == 1) {
+#if HWY_TARGET != HWY_SCALAR
+      const hn::Half<decltype(dt)> dh;
+      const hn::Repartition<uint16_t, decltype(dt)> d16;
+      auto lo = hn::PromoteTo(d16, hn::LowerHalf(dh, vals[0]));
+      auto hi = hn::PromoteTo(d16, hn::UpperHalf(dh, vals[0]));
+      for (int k = 1; k < NP; ++k) {
+        lo = hn::Add(lo, hn::PromoteTo(d16, hn::LowerHalf(dh, vals[k])));
+        hi = hn::Add(hi, hn::PromoteTo(d16, hn::UpperHalf(dh, vals[k])));
+      }
+      hn::StoreU(lo, d16, sum + i);
+      hn::StoreU(hi, d16, sum + i + n / 2);
+#endif
+    } else {
+      V total = vals[0];
+      for (int k = 1; k < NP; ++k) total = hn::Add(total, vals[k]);
+      hn::StoreU(total, dt, sum + i);
+    }
   }
-  for (int k = 0; k < NP; ++k) out_min[k] = MinLane(d16, vmin[k]);
+  for (int k = 0; k < NP; ++k) {
+    if constexpr (sizeof(T) == 1) {
+#if HWY_TARGET != HWY_SCALAR
+      out_min[k] = MinLane8(dt, vmin[k]);
+#endif
+    } else {
+      out_min[k] = MinLane(dt, vmin[k]);
+    }
+  }
 }
 
 inline uint16_t P2For(const PassRowArgs& a, uint8_t g, uint8_t g_from) {
@@ -214,22 +319,23 @@ inline uint16_t P2For(const PassRowArgs& a, uint8_t g, uint8_t g_from) {
 
 // One row of a pass: the horizontal path (left-to-right if kPathRight, else right-to-left) sweeps x in its
 // direction; the paths from the previous row only read that row, so they go along in the same sweep.
-template <int NP>
+template <typename T, int NP>
 void PassRowN(const PassRowArgs& a, const int* row_paths, int nrow) {
   const int w = a.width, dp = a.dp;
   const size_t ls = static_cast<size_t>(dp) + 2;
   const bool ascending = (a.paths & kPathRight) != 0;
   const int offsets[3] = {0, -1, 1};
-  uint16_t* hb[2] = {a.h_buf, a.h_buf + dp};
+  T* hb[2] = {static_cast<T*>(a.h_buf), static_cast<T*>(a.h_buf) + dp};
+  const T* zeros = static_cast<const T*>(a.zeros);
   uint16_t h_min = 0;
-  const uint16_t* prev[NP] = {};
+  const T* prev[NP] = {};
   uint16_t prev_min[NP] = {}, p2[NP] = {}, out_min[NP] = {};
-  uint16_t* out[NP] = {};
+  T* out[NP] = {};
   for (int s = 0; s < w; ++s) {
     const int x = ascending ? s : w - 1 - s;
     const int xh = ascending ? x - 1 : x + 1;  // previous pixel of the horizontal path
     const bool h_first = s == 0;
-    prev[0] = h_first ? a.zeros : hb[s & 1];
+    prev[0] = h_first ? zeros : hb[s & 1];
     prev_min[0] = h_first ? 0 : h_min;
     p2[0] = h_first ? 0 : P2For(a, a.grey[x], a.grey[xh]);
     out[0] = hb[(s + 1) & 1];
@@ -238,40 +344,50 @@ void PassRowN(const PassRowArgs& a, const int* row_paths, int nrow) {
       const PathRowBuffers& b = a.rows[r];
       const int xp = x + offsets[r];
       const bool first = a.first_row || xp < 0 || xp >= w;
-      prev[j + 1] = first ? a.zeros : b.prev_l + static_cast<size_t>(xp) * ls + 1;
+      prev[j + 1] = first ? zeros : static_cast<const T*>(b.prev_l) + static_cast<size_t>(xp) * ls + 1;
       prev_min[j + 1] = first ? 0 : b.prev_min[xp];
       p2[j + 1] = first ? 0 : P2For(a, a.grey[x], a.grey_prev[xp]);
-      out[j + 1] = b.cur_l + static_cast<size_t>(x) * ls + 1;
+      out[j + 1] = static_cast<T*>(b.cur_l) + static_cast<size_t>(x) * ls + 1;
     }
-    FusedStep<NP>(a.cost + static_cast<size_t>(x) * dp, prev, prev_min, p2, out, out_min, a.p1, a.pad_mask, a.d,
-                  dp, a.sum + static_cast<size_t>(x) * dp);
+    FusedStep<T, NP>(a.cost + static_cast<size_t>(x) * dp, prev, prev_min, p2, out, out_min, a.p1, a.pad_mask, a.d,
+                     dp, a.sum + static_cast<size_t>(x) * dp);
     h_min = out_min[0];
     for (int j = 0; j < nrow; ++j) a.rows[row_paths[j]].cur_min[x] = out_min[j + 1];
   }
 }
 
-void PassRow(const PassRowArgs& a) {
-  int row_paths[3], nrow = 0;
+template <typename T>
+void PassRowT(const PassRowArgs& a) {
+  int row_paths[3] = {0, 0, 0}, nrow = 0;
   if (a.paths & kPathVert) row_paths[nrow++] = 0;
   if (a.paths & kPathDiagA) row_paths[nrow++] = 1;
   if (a.paths & kPathDiagB) row_paths[nrow++] = 2;
   switch (nrow) {
-    case 0: PassRowN<1>(a, row_paths, 0); break;
-    case 1: PassRowN<2>(a, row_paths, 1); break;
-    case 2: PassRowN<3>(a, row_paths, 2); break;
-    default: PassRowN<4>(a, row_paths, 3); break;
+    case 0: PassRowN<T, 1>(a, row_paths, 0); break;
+    case 1: PassRowN<T, 2>(a, row_paths, 1); break;
+    case 2: PassRowN<T, 3>(a, row_paths, 2); break;
+    default: PassRowN<T, 4>(a, row_paths, 3); break;
   }
+}
+
+void PassRow(const PassRowArgs& a) {
+#if HWY_TARGET != HWY_SCALAR
+  if (a.narrow) return PassRowT<uint8_t>(a);
+#endif
+  PassRowT<uint16_t>(a);
 }
 
 void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d, int dp, uint16_t* tscratch,
             uint32_t* rscratch, WtaPixel* out, int16_t* right_best) {
   const hn::ScalableTag<uint32_t> d32;
-  const hn::Rebind<uint16_t, decltype(d32)> d16h;
   const hn::ScalableTag<uint16_t> d16;
   using V = hn::Vec<decltype(d16)>;
   const int n32 = static_cast<int>(hn::Lanes(d32));
   const int n16 = static_cast<int>(hn::Lanes(d16));
   const V vinf = hn::Set(d16, kInf);
+  // Highway's Iota goes through memory (a store-forwarding stall per call): build the index vectors once.
+  const V iota16 = hn::Iota(d16, 0);
+  const auto iota32 = hn::Iota(d32, 0);
   // Right image: index q = d_index - x + width - 1 of rscratch holds the best (cost << 16 | d_index) of the
   // right pixel xr = x - min_disp - d_index = width - 1 - q - min_disp. Pixel x updates q in [W-1-x, W-1-x+dp):
   // that window lives in `win` (aligned) and slides down one entry per pixel in registers; the entry leaving
@@ -297,19 +413,20 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
       const auto cur = hn::LoadU(d32, win + j);
       const auto slid = x > 0 ? SlideUp1x32(d32, lower, cur) : cur;
       lower = cur;
-      const auto packed = hn::Or(hn::ShiftLeft<16>(t32), hn::Iota(d32, static_cast<uint32_t>(j)));
+      const auto packed = hn::Or(hn::ShiftLeft<16>(t32), hn::Add(iota32, hn::Set(d32, static_cast<uint32_t>(j))));
       hn::StoreU(hn::Min(slid, packed), d32, win + j);
     };
     for (int i = 0; i < dp; i += n16) {
       V v = hn::LoadU(d16, a + off + i);
       if (b) v = hn::Add(v, hn::LoadU(d16, b + off + i));
-      const V idx = hn::Iota(d16, static_cast<uint16_t>(i));
+      const V idx = hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i)));
       v = hn::IfThenElse(hn::Or(hn::Lt(idx, vlo), hn::Gt(idx, vhi)), vinf, v);
       hn::StoreU(v, d16, tscratch + i);
       vmin = hn::Min(vmin, v);
 #if HWY_TARGET == HWY_SCALAR
       update(i, hn::PromoteTo(d32, v));
 #else
+      const hn::Rebind<uint16_t, decltype(d32)> d16h;
       update(i, hn::PromoteTo(d32, hn::LowerHalf(d16h, v)));
       update(i + n32, hn::PromoteTo(d32, hn::UpperHalf(d16h, v)));
 #endif
@@ -340,7 +457,7 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
     const V vb1 = hn::Set(d16, static_cast<uint16_t>(best + 1));
     V vsec = vinf;
     for (int i = 0; i < dp; i += n16) {
-      const V idx = hn::Iota(d16, static_cast<uint16_t>(i));
+      const V idx = hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i)));
       const auto near = hn::And(hn::Not(hn::Lt(idx, vb0)), hn::Not(hn::Gt(idx, vb1)));
       vsec = hn::Min(vsec, hn::IfThenElse(near, vinf, hn::LoadU(d16, tscratch + i)));
     }
@@ -360,7 +477,7 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
 
 const Kernels* GetTargetKernels() {
   static const Kernels k = {hwy::TargetName(HWY_TARGET), static_cast<int>(hn::Lanes(hn::ScalableTag<uint8_t>())),
-                            &CensusRow, &CostRow, &PassRow, &WtaRow};
+                            HWY_TARGET != HWY_SCALAR, &CensusRow, &CostRow, &PassRow, &WtaRow};
   return &k;
 }
 

@@ -9,6 +9,7 @@
 namespace stereorig::sgm {
 
 constexpr uint16_t kInf = 0xFFFF;  // "no value" of path costs and total costs
+constexpr int kMaxNarrow = 254;    // 8-bit path costs stay below their infinity (255) when C + P2 <= this
 
 // Path kinds a pass row can run (bit flags). "prev row" is the row processed just before in the pass:
 // y - 1 in a top-down pass, y + 1 in a bottom-up one, so the same kernel serves both.
@@ -21,11 +22,12 @@ enum PathFlags : int {
 };
 
 // Row buffers of one path that needs the previous row (vertical, diagonals). Pixel x's costs live at
-// l + x * (dp + 2) + 1 with kInf sentinels just before and after (set once by the caller).
+// l + x * (dp + 2) + 1 (elements of the path-cost type: uint16_t, or uint8_t when `narrow`) with "infinite"
+// sentinels (all bits set) just before and after, set once by the caller.
 struct PathRowBuffers {
-  uint16_t* prev_l;
+  void* prev_l;
   uint16_t* prev_min;
-  uint16_t* cur_l;
+  void* cur_l;
   uint16_t* cur_min;
 };
 
@@ -40,8 +42,9 @@ struct PassRowArgs {
   bool first_row;
   int paths;                  // PathFlags: exactly one of kPathRight / kPathLeft, any of the others
   PathRowBuffers rows[3];     // vertical, diag A, diag B
-  uint16_t* h_buf;            // 2 * dp scratch for the horizontal path (64-byte aligned)
-  const uint16_t* zeros;      // dp + 2 zeros, from index -1: the "previous pixel" of a path that starts
+  bool narrow;                // 8-bit path costs (allowed when max cost + P2 <= kMaxNarrow; exact, twice the lanes)
+  void* h_buf;                // 2 * dp path-cost elements for the horizontal path (64-byte aligned)
+  const void* zeros;          // dp + 2 zero elements, from index -1: the "previous pixel" of a path that starts
   uint16_t* sum;              // width * dp output: sum of this pass's path costs
 };
 
@@ -57,6 +60,7 @@ struct WtaPixel {
 struct Kernels {
   const char* name;
   int lanes8;  // dp must be a multiple of this
+  bool has_narrow;  // pass_row supports narrow (8-bit) path costs (not on the 1-lane scalar target)
   // Census planes of one row: rows[0..h) point at the window's padded grey rows (pixel x at rows[i][x],
   // x in [-rx, width + rx + 64)), bit k of the descriptor compares window pixel k with the centre.
   // Writes planes[p][x] for p < ceil((w*h - 1) / 8), x in [0, round_up(width, 64)).

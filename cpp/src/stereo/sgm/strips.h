@@ -1,5 +1,5 @@
 #pragma once
-// Strips of rows that bound the memory of the aggregation: each strip keeps two 16-bit sum volumes of its own
+// Strips of rows that bound the memory of the aggregation: each strip keeps one 16-bit sum volume of its own
 // rows only; its vertical and diagonal paths start kWarmRows beyond it so they arrive settled. The plan
 // depends on the image size and disparity count only (not on threads or SIMD), so results do not either.
 #include <algorithm>
@@ -14,11 +14,11 @@ struct Strip {
 };
 
 constexpr int kWarmRows = 48;
-constexpr size_t kVolumeBudget = size_t(1) << 30;  // bytes for both sum volumes of a strip
+constexpr size_t kVolumeBudget = size_t(1) << 30;  // bytes for the sum volume of a strip
 
 inline std::vector<Strip> PlanStrips(int width, int height, int num_disparities) {
   const size_t dp = (static_cast<size_t>(num_disparities) + 63) / 64 * 64;  // the widest SIMD padding
-  const size_t row_bytes = static_cast<size_t>(width) * dp * 2 * sizeof(unsigned short);
+  const size_t row_bytes = static_cast<size_t>(width) * dp * sizeof(unsigned short);
   const int rows = static_cast<int>(std::max<size_t>(64, kVolumeBudget / row_bytes));
   const int count = (height + rows - 1) / rows;
   const int per = (height + count - 1) / count;  // even strips
