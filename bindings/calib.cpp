@@ -54,7 +54,7 @@ void init_calib(py::module_& m) {
                              [](const CameraCalibrationResult& r) { return py::array_t<double>(r.per_view_rms.size(), r.per_view_rms.data()); })
       .def_property_readonly("residuals",
                              [](const CameraCalibrationResult& r) {
-                               py::list out;
+                               std::vector<py::array_t<double>> out;
                                for (const auto& view : r.residuals) {
                                  py::array_t<double> a({static_cast<py::ssize_t>(view.size()), py::ssize_t(2)});
                                  double* d = a.mutable_data();
@@ -62,18 +62,18 @@ void init_calib(py::module_& m) {
                                    d[2 * i] = view[i].x();
                                    d[2 * i + 1] = view[i].y();
                                  }
-                                 out.append(a);
+                                 out.push_back(a);
                                }
                                return out;
                              })
       .def_property_readonly("inliers",
                              [](const CameraCalibrationResult& r) {
-                               py::list out;
+                               std::vector<py::array_t<bool>> out;
                                for (const auto& view : r.inliers) {
                                  py::array_t<bool> a(static_cast<py::ssize_t>(view.size()));
                                  bool* d = a.mutable_data();
                                  for (std::size_t i = 0; i < view.size(); ++i) d[i] = view[i];
-                                 out.append(a);
+                                 out.push_back(a);
                                }
                                return out;
                              })
@@ -94,8 +94,8 @@ void init_calib(py::module_& m) {
       .def_readonly("cam_from_board", &CameraCalibrationResult::cam_from_board)
       .def_property_readonly("rejected",
                              [](const CameraCalibrationResult& r) {
-                               py::list out;
-                               for (const auto& c : r.rejected) out.append(py::make_tuple(c.view, c.index, c.residual));
+                               std::vector<std::tuple<int, int, double>> out;
+                               for (const auto& c : r.rejected) out.emplace_back(c.view, c.index, c.residual);
                                return out;
                              })
       .def_readonly("param_names", &CameraCalibrationResult::param_names)

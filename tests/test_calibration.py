@@ -83,7 +83,7 @@ def test_reported_sigma_is_honest_over_20_seeds() -> None:
     within = 0
     z = []
     for seed in range(20):
-        images = rendered_set(truth, 12, 100 + seed, 9, 6, 0.025, noise=4.0, blur=0.8, supersample=3)
+        images = rendered_set(truth, 12, 100 + seed, 9, 6, 0.025, noise=4.0, blur=0.8, supersample=4)
         result = stereorig.calibrate(images, stereorig.Chessboard(9, 6, 0.025))
         z.append((result.camera.params[0] - truth.params[0]) / result.std["fx"])
         within += abs(z[-1]) <= 2

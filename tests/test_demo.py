@@ -16,10 +16,14 @@ def run_demo(*args: object) -> "subprocess.CompletedProcess[str]":
                           timeout=300)
 
 
-def test_demo_outputs(tmp_path: Path, opencv_data: Path, left_camera: stereorig.CameraModel) -> None:
+def test_demo_outputs(tmp_path: Path, opencv_data: Path) -> None:
     result = run_demo("--out", tmp_path)
     assert result.returncode == 0, result.stderr
     assert "plumb_bob" in result.stdout and "done in" in result.stdout
+    rms = float(result.stdout.split("RMS reprojection error: ")[1].split()[0])
+    assert rms <= 0.17  # the bound for opencv-doc's left set
+    left_camera = stereorig.load_camera(tmp_path / "left_camera.yaml")
+    assert left_camera.model == "plumb_bob" and abs(left_camera.params[0] - 534.0) < 3
     present = [n for n in demo.LEFT_IMAGES if (opencv_data / n).exists()]
     assert len(present) == 13 and "left10.jpg" not in present  # as Debian ships it
     outputs = sorted(p.name for p in (tmp_path / "undistorted").iterdir())

@@ -23,3 +23,8 @@ target_link_libraries(bench_detect PRIVATE stereorig opencv_calib3d opencv_imgco
 target_include_directories(bench_detect PRIVATE "${PROJECT_SOURCE_DIR}/cpp/src/calib")  # internal refiner variants
 target_compile_options(bench_detect PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(bench_detect PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
+# Robust fundamental matrix: our LO-RANSAC vs cv::findFundamentalMat on synthetic scenes (time, recall, Sampson).
+add_executable(bench_epipolar bench_epipolar.cpp)
+target_link_libraries(bench_epipolar PRIVATE stereorig opencv_calib3d opencv_core)
+target_include_directories(bench_epipolar PRIVATE "${PROJECT_SOURCE_DIR}/cpp/tests/stereo")  # two_view_scene.h
+target_compile_options(bench_epipolar PRIVATE -Wall -Wextra -Wpedantic)

@@ -54,13 +54,13 @@ std::vector<cv::Point3f> Board() {
   return obj;
 }
 
-Corners OpenCvCorners(const std::string& dir, const char* side) {
+Corners OpenCvCorners(const std::string& dir, const char* side, int window = 11) {
   Corners c;
   for (int i = 1; i <= 14; ++i) {
     const cv::Mat gray = cv::imread(dir + "/" + side + (i < 10 ? "0" : "") + std::to_string(i) + ".jpg", cv::IMREAD_GRAYSCALE);
     std::vector<cv::Point2f> pts;
     if (gray.empty() || !cv::findChessboardCorners(gray, cv::Size(9, 6), pts)) continue;
-    cv::cornerSubPix(gray, pts, cv::Size(11, 11), cv::Size(-1, -1),
+    cv::cornerSubPix(gray, pts, cv::Size(window, window), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01));
     c.Add(Board(), pts);
   }
@@ -92,17 +92,21 @@ Corners Synthetic(int n) {
 
 // with_opencv = false: OpenCV's dense Levenberg-Marquardt is cubic in the number of views (minutes at 500).
 void Compare(const char* name, const Corners& c, cv::Size size, int repeat, bool with_opencv = true) {
-  double cv_rms = NAN, our_rms = 0, cv_ms = NAN;
+  double cv_rms = NAN, our_rms = 0, cv_ms = NAN, cv_worst = NAN, our_worst = 0;
   if (with_opencv) cv_ms = MedianMs(repeat, [&] {
-    cv::Mat K, d;
+    cv::Mat K, d, si, se, per_view;
     std::vector<cv::Mat> r, t;
-    cv_rms = cv::calibrateCamera(c.object, c.image, size, K, d, r, t);
+    cv_rms = cv::calibrateCamera(c.object, c.image, size, K, d, r, t, si, se, per_view);
+    cv::minMaxLoc(per_view, nullptr, &cv_worst);
   });
   const double our_ms = MedianMs(repeat, [&] {
-    our_rms = stereorig::CalibrateCamera(c.object_e, c.image_e, size.width, size.height).rms;
+    const stereorig::CameraCalibrationResult r = stereorig::CalibrateCamera(c.object_e, c.image_e, size.width, size.height);
+    our_rms = r.rms;
+    our_worst = *std::max_element(r.per_view_rms.begin(), r.per_view_rms.end());
   });
   std::printf("%s.views %zu\n%s.opencv_ms %.3f\n%s.ours_ms %.3f\n%s.opencv_rms %.6f\n%s.ours_rms %.6f\n", name,
               c.image.size(), name, cv_ms, name, our_ms, name, cv_rms, name, our_rms);
+  std::printf("%s.opencv_worst %.6f\n%s.ours_worst %.6f\n", name, cv_worst, name, our_worst);
 }
 
 }  // namespace
@@ -117,6 +121,9 @@ int main(int argc, char** argv) {
   }
   Compare("left", OpenCvCorners(dir, "left"), cv::Size(640, 480), repeat);
   Compare("right", OpenCvCorners(dir, "right"), cv::Size(640, 480), repeat);
+  // OpenCV's best fixed sub-pixel window on these squares.
+  Compare("left7", OpenCvCorners(dir, "left", 7), cv::Size(640, 480), repeat);
+  Compare("right7", OpenCvCorners(dir, "right", 7), cv::Size(640, 480), repeat);
   Compare("synthetic50", Synthetic(50), cv::Size(1280, 960), 3);
   Compare("synthetic500", Synthetic(500), cv::Size(1280, 960), 3, false);
   return 0;

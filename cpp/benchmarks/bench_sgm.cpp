@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <ctime>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -22,17 +23,26 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using Matcher = std::function<cv::Mat(const cv::Mat&, const cv::Mat&)>;
 
-// Median wall time of repeated runs (at least 5, until min_time has passed), in ms, and the last output.
-double TimeMs(const Matcher& m, const cv::Mat& l, const cv::Mat& r, double min_time, cv::Mat* out) {
+double ProcessCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+// Median wall time of repeated runs (at least 5, until min_time has passed), in ms, the mean CPU time of the
+// process per run (all threads; less sensitive than wall time to other load on the machine), the last output.
+double TimeMs(const Matcher& m, const cv::Mat& l, const cv::Mat& r, double min_time, cv::Mat* out, double* cpu_ms) {
   *out = m(l, r);  // warm-up (allocations, dispatch)
   std::vector<double> ms;
   const auto start = Clock::now();
+  const double cpu0 = ProcessCpuMs();
   while (ms.size() < 5 || std::chrono::duration<double>(Clock::now() - start).count() < min_time) {
     const auto t0 = Clock::now();
     *out = m(l, r);
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     if (ms.size() >= 200) break;
   }
+  *cpu_ms = (ProcessCpuMs() - cpu0) / ms.size();
   std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
   return ms[ms.size() / 2];
 }
@@ -150,22 +160,23 @@ int main(int argc, char** argv) {
               simd.front().c_str());
   std::printf("# bad-t: share of GT pixels without a value or off by > t px; bad2/valid: among pixels with a value\n");
   std::printf("# x3WAY / xHH: OpenCV MODE_SGBM_3WAY / MODE_HH time divided by this row's time\n");
-  std::printf("%-8s %-34s %9s %9s %7s %7s %8s %8s %10s %7s %7s\n", "pair", "method", "ms/pair", "Mcells/s", "bad-1",
-              "bad-2", "density", "avg err", "bad2/valid", "x3WAY", "xHH");
+  std::printf("# cpu ms: process CPU time per pair, all threads (the machine may be shared: compare within a run)\n");
+  std::printf("%-8s %-34s %9s %8s %9s %7s %7s %8s %8s %10s %7s %7s\n", "pair", "method", "ms/pair", "cpu ms",
+              "Mcells/s", "bad-1", "bad-2", "density", "avg err", "bad2/valid", "x3WAY", "xHH");
   for (const auto& p : pairs) {
-    std::map<std::string, double> ms;
+    std::map<std::string, double> ms, cpu;
     std::vector<std::pair<std::string, stereorig::eval::Scores>> scores;
     for (const auto& c : configs) {
       cv::Mat out;
-      ms[c.name] = TimeMs(c.make(p.num_disparities, threads), p.left, p.right, min_time, &out);
+      ms[c.name] = TimeMs(c.make(p.num_disparities, threads), p.left, p.right, min_time, &out, &cpu[c.name]);
       scores.emplace_back(c.name, stereorig::eval::Score(out, p.gt));
     }
     const double t3 = ms["OpenCV SGBM MODE_SGBM_3WAY"], thh = ms["OpenCV SGBM MODE_HH"];
     for (const auto& [name, s] : scores) {
       const double t = ms[name];
       const double mcells = double(p.left.total()) * p.num_disparities / (t * 1e3);
-      std::printf("%-8s %-34s %9.2f %9.0f %6.1f%% %6.1f%% %7.1f%% %8.2f %9.1f%% %7.2f %7.2f\n", p.name.c_str(),
-                  name.c_str(), t, mcells, 100 * s.bad1, 100 * s.bad2, 100 * s.density, s.avg_error,
+      std::printf("%-8s %-34s %9.2f %8.2f %9.0f %6.1f%% %6.1f%% %7.1f%% %8.2f %9.1f%% %7.2f %7.2f\n", p.name.c_str(),
+                  name.c_str(), t, cpu[name], mcells, 100 * s.bad1, 100 * s.bad2, 100 * s.density, s.avg_error,
                   100 * s.bad2_valid, t3 / t, thh / t);
     }
     std::fflush(stdout);

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Calibration', 'CalibrationError', 'CameraModel', 'DeviceError', 'Error', 'FormatError', 'InvalidArgumentError', 'Rigid3', 'StereoRectification', 'Undistorter', 'detect_calibration_format', 'euler_to_matrix', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'pixel_ray', 'rodrigues_to_matrix', 'rotation_x', 'rotation_y', 'rotation_z', 'save_calibration', 'save_camera']
+__all__: list[str] = ['Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'Detection', 'DeviceError', 'Error', 'FormatError', 'InvalidArgumentError', 'Rigid3', 'StereoBlockMatcher', 'StereoRectification', 'StereoSGM', 'Target', 'TargetKind', 'Undistorter', 'calibrate_camera', 'detect', 'detect_calibration_format', 'detect_many', 'euler_to_matrix', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'rotation_x', 'rotation_y', 'rotation_z', 'save_calibration', 'save_camera', 'stereo_simd_targets']
 class Error(Exception):
     ...
 class InvalidArgumentError(ValueError, Error):
@@ -237,7 +237,298 @@ class Calibration:
     @property
     def format(self) -> str:
         ...
+class TargetKind:
+    """
+    Members:
+    
+      chessboard
+    
+      charuco
+    """
+    __members__: typing.ClassVar[dict[str, TargetKind]]
+    charuco: typing.ClassVar[TargetKind]
+    chessboard: typing.ClassVar[TargetKind]
+    @typing.overload
+    def __eq__(self, other: TargetKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TargetKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Target:
+    """
+    Board geometry; build it with stereorig.Chessboard / stereorig.Charuco.
+    """
+    @staticmethod
+    def charuco(squares_x: typing.SupportsInt | typing.SupportsIndex, squares_y: typing.SupportsInt | typing.SupportsIndex, square: typing.SupportsFloat | typing.SupportsIndex, marker: typing.SupportsFloat | typing.SupportsIndex, dictionary: str = 'DICT_4X4_50') -> Target:
+        ...
+    @staticmethod
+    def chessboard(cols: typing.SupportsInt | typing.SupportsIndex, rows: typing.SupportsInt | typing.SupportsIndex, square: typing.SupportsFloat | typing.SupportsIndex) -> Target:
+        ...
+    def object_points_of(self, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def cols(self) -> int:
+        ...
+    @property
+    def dictionary(self) -> str:
+        ...
+    @property
+    def grid_size(self) -> tuple[int, int]:
+        ...
+    @property
+    def kind(self) -> TargetKind:
+        ...
+    @property
+    def marker(self) -> float:
+        ...
+    @property
+    def object_points(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def rows(self) -> int:
+        ...
+    @property
+    def square(self) -> float:
+        ...
+    @property
+    def squares_x(self) -> int:
+        ...
+    @property
+    def squares_y(self) -> int:
+        ...
+class Detection:
+    """
+    Corners of one image: .points (N, 2) px, .ids into the target's object points.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def found(self) -> bool:
+        ...
+    @property
+    def grid_residual(self) -> float:
+        ...
+    @property
+    def ids(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def message(self) -> str:
+        ...
+    @property
+    def method(self) -> str:
+        ...
+    @property
+    def points(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def sigma(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+class CameraCalibrationResult:
+    """
+    Raw result of stereorig._core.calibrate_camera; use stereorig.CameraCalibration.
+    """
+    @property
+    def cam_from_board(self) -> list[Rigid3]:
+        ...
+    @property
+    def camera(self) -> CameraModel:
+        ...
+    @property
+    def covariance(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def free(self) -> list[bool]:
+        ...
+    @property
+    def inliers(self) -> list[numpy.typing.NDArray[numpy.bool]]:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def param_names(self) -> list[str]:
+        ...
+    @property
+    def per_view_rms(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def pose_std(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def principal_point_assumed(self) -> bool:
+        ...
+    @property
+    def rejected(self) -> list[tuple[int, int, float]]:
+        ...
+    @property
+    def residuals(self) -> list[numpy.typing.NDArray[numpy.float64]]:
+        ...
+    @property
+    def rms(self) -> float:
+        ...
+    @property
+    def rvecs(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def sigma(self) -> float:
+        ...
+    @property
+    def std(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def tvecs(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+class StereoSGM:
+    """
+    Semi-global matcher for rectified pairs: census cost (census=(width, height), 9x7 or 5x5 typical; an optional
+    intensity term intensity_weight/16 * min(|IL - IR|, intensity_truncation)), aggregation over paths=4, 5 or 8
+    with penalties p1 and p2 (p2 / (1 + |dI| / p2_gradient) along intensity edges; p2_gradient=0: constant),
+    winner-take-all, uniqueness ratio, left-right check (lr_check px; < 0 off), sub-pixel refinement, speckle
+    filter (regions under speckle_size px within speckle_range px) and, with fill=True, hole filling from the
+    background side. Disparities d in [min_disparity, min_disparity + num_disparities): left x matches right x - d.
+    Results are identical for every num_threads (0 = all cores) and simd level (stereo_simd_targets()).
+    """
+    def __init__(self, min_disparity: typing.SupportsInt | typing.SupportsIndex = 0, num_disparities: typing.SupportsInt | typing.SupportsIndex = 64, paths: typing.SupportsInt | typing.SupportsIndex = 8, census: typing.Any = (9, 7), p1: typing.SupportsInt | typing.SupportsIndex = 7, p2: typing.SupportsInt | typing.SupportsIndex = 100, p2_gradient: typing.SupportsInt | typing.SupportsIndex = 10, intensity_weight: typing.SupportsInt | typing.SupportsIndex = 0, intensity_truncation: typing.SupportsInt | typing.SupportsIndex = 16, uniqueness: typing.SupportsFloat | typing.SupportsIndex = 0.05, lr_check: typing.SupportsFloat | typing.SupportsIndex = 1.0, subpixel: bool = True, speckle_size: typing.SupportsInt | typing.SupportsIndex = 100, speckle_range: typing.SupportsFloat | typing.SupportsIndex = 1.0, fill: bool = True, num_threads: typing.SupportsInt | typing.SupportsIndex = 0, simd: str = 'auto') -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def compute(self, left: typing.Any, right: typing.Any, return_confidence: bool = False) -> typing.Any:
+        """
+        Disparity of a rectified pair: float32 (H, W), NaN where there is no value (with fill=True only where no pixel of the row or image has one). left/right: grey (H, W) or RGB (H, W, 3) uint8/uint16 of equal shape and dtype, read without copying when rows are contiguous. With return_confidence=True returns (disparity, confidence), confidence in [0, 1] (1 - best / second best cost; 0 where invalid or filled). The GIL is released while matching.
+        """
+    @property
+    def census(self) -> tuple[int, int]:
+        ...
+    @property
+    def fill(self) -> bool:
+        ...
+    @property
+    def intensity_truncation(self) -> int:
+        ...
+    @property
+    def intensity_weight(self) -> int:
+        ...
+    @property
+    def lr_check(self) -> float:
+        ...
+    @property
+    def min_disparity(self) -> int:
+        ...
+    @property
+    def num_disparities(self) -> int:
+        ...
+    @property
+    def num_threads(self) -> int:
+        ...
+    @property
+    def p1(self) -> int:
+        ...
+    @property
+    def p2(self) -> int:
+        ...
+    @property
+    def p2_gradient(self) -> int:
+        ...
+    @property
+    def paths(self) -> int:
+        ...
+    @property
+    def simd(self) -> str:
+        ...
+    @property
+    def speckle_range(self) -> float:
+        ...
+    @property
+    def speckle_size(self) -> int:
+        ...
+    @property
+    def subpixel(self) -> bool:
+        ...
+    @property
+    def uniqueness(self) -> float:
+        ...
+class StereoBlockMatcher:
+    """
+    Block matcher for rectified pairs: sum of absolute differences over block_size x block_size (odd, 3..15),
+    then the same winner-take-all and post-processing as StereoSGM (uniqueness, lr_check, sub-pixel, speckles,
+    fill). A baseline and a matcher for very small CPUs.
+    """
+    def __init__(self, min_disparity: typing.SupportsInt | typing.SupportsIndex = 0, num_disparities: typing.SupportsInt | typing.SupportsIndex = 64, block_size: typing.SupportsInt | typing.SupportsIndex = 9, uniqueness: typing.SupportsFloat | typing.SupportsIndex = 0.05, lr_check: typing.SupportsFloat | typing.SupportsIndex = 1.0, subpixel: bool = True, speckle_size: typing.SupportsInt | typing.SupportsIndex = 100, speckle_range: typing.SupportsFloat | typing.SupportsIndex = 1.0, fill: bool = True, num_threads: typing.SupportsInt | typing.SupportsIndex = 0, simd: str = 'auto') -> None:
+        ...
+    def compute(self, left: typing.Any, right: typing.Any, return_confidence: bool = False) -> typing.Any:
+        """
+        Disparity of a rectified pair: float32 (H, W), NaN where there is no value (with fill=True only where no pixel of the row or image has one). left/right: grey (H, W) or RGB (H, W, 3) uint8/uint16 of equal shape and dtype, read without copying when rows are contiguous. With return_confidence=True returns (disparity, confidence), confidence in [0, 1] (1 - best / second best cost; 0 where invalid or filled). The GIL is released while matching.
+        """
+    @property
+    def block_size(self) -> int:
+        ...
+    @property
+    def fill(self) -> bool:
+        ...
+    @property
+    def lr_check(self) -> float:
+        ...
+    @property
+    def min_disparity(self) -> int:
+        ...
+    @property
+    def num_disparities(self) -> int:
+        ...
+    @property
+    def num_threads(self) -> int:
+        ...
+    @property
+    def simd(self) -> str:
+        ...
+    @property
+    def speckle_range(self) -> float:
+        ...
+    @property
+    def speckle_size(self) -> int:
+        ...
+    @property
+    def subpixel(self) -> bool:
+        ...
+    @property
+    def uniqueness(self) -> float:
+        ...
+def calibrate_camera(object_points: typing.Any, image_points: typing.Any, image_size: typing.Any, model: str = 'plumb_bob', fix_principal_point: bool = False, fix_aspect_ratio: bool = False, zero_tangent_dist: bool = False, num_radial: typing.SupportsInt | typing.SupportsIndex = -1, fixed: collections.abc.Sequence[str] = [], initial: CameraModel | None = None, loss: str = '', loss_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, reject_outliers: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200) -> CameraCalibrationResult:
+    """
+    Raw calibration (points are copied into C++); stereorig.calibrate_camera is the documented entry point.
+    """
+def detect(image: typing.Any, target: Target, refine: bool = True, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7) -> Detection:
+    ...
 def detect_calibration_format(path: str) -> str:
+    ...
+def detect_many(images: typing.Any, target: Target, refine: bool = True, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[Detection]:
     ...
 def euler_to_matrix(psi: typing.SupportsFloat | typing.SupportsIndex, phi: typing.SupportsFloat | typing.SupportsIndex, theta: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -263,9 +554,23 @@ def matrix_to_rodrigues(R: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     """
     Angle-axis vector (3,) of a rotation matrix, angle in [0, pi]; exact near 0 and pi.
     """
+def parameter_names(model: str) -> list[str]:
+    """
+    Names of a model's parameters in CameraModel.params order.
+    """
 def pixel_ray(camera: CameraModel, cam_from_world: Rigid3, pixel: typing.Any) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
     (origin, unit direction) in the world frame: every point origin + s * direction, s > 0, images to pixel.
+    """
+def projection_uncertainty(result: CameraCalibrationResult, pixels: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    ...
+def refine_in_board_plane(image: typing.Any, camera: CameraModel, cam_from_board: Rigid3, target: Target, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], points: typing.Any, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Corners re-localized in a fronto-parallel, undistorted resampling of the board (Datta et al. 2009).
+    """
+def reproject_image_to_3d(disparity: typing.Any, Q: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    (H, W, 3) float32 points (X, Y, Z) = (Q @ [x, y, d, 1]) dehomogenised, like cv2.reprojectImageTo3D; NaN where the disparity is NaN or W is 0. disparity: (H, W) float32. Q: the 4x4 reprojection matrix of the rectified pair.
     """
 def rodrigues_to_matrix(rvec: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -281,4 +586,8 @@ def save_calibration(calibration: Calibration, path: str, format: str = 'auto') 
     ...
 def save_camera(camera: CameraModel, path: str, format: str = 'auto') -> None:
     ...
+def stereo_simd_targets() -> list[str]:
+    """
+    SIMD code paths of the stereo matchers this CPU runs, best first; the last is the portable one.
+    """
 __version__: str = '0.1.0'

@@ -1,6 +1,7 @@
 """``python -m stereorig.demo --out DIR``: the built-in demonstration, run by ``make demo``.
 
-Uses Debian opencv-doc's sample data: loads left_intrinsics.yml, undistorts left01..left14.jpg (missing ones,
+Uses Debian opencv-doc's sample data: calibrates the left camera from left01..left14.jpg (printing the table
+and writing DIR/left_camera.yaml), undistorts left01..left14.jpg with it (missing ones,
 such as left10, are skipped) into DIR/undistorted/leftNN.png and writes DIR/side_by_side.png (left01
 original | undistorted, with straight reference lines), then matches opencv-doc's Aloe stereo pair into
 DIR/aloe_disparity.png and DIR/aloe_cloud.ply. Each stage is a function of :class:`Demo` listed in
@@ -20,7 +21,6 @@ import numpy.typing as npt
 
 import stereorig
 from stereorig.cli.errors import describe
-from stereorig.cli.info import format_camera
 from stereorig.cli.progress import Progress
 
 OPENCV_DATA = Path("/usr/share/doc/opencv-doc/examples/data")
@@ -65,14 +65,27 @@ def require_data(data: Path, names: Sequence[str] = ("left_intrinsics.yml", "lef
                         "with `make deps`")
 
 
-def load_left_camera(demo: Demo) -> None:
-    """Loads left_intrinsics.yml and prints its table."""
+def calibrate_left_camera(demo: Demo) -> None:
+    """Calibrates the camera from opencv-doc's left01..14.jpg (9x6, 25 mm), prints the table, writes
+    out/left_camera.yaml (ROS camera_info) and uses that camera for the next steps; compares with the
+    left_intrinsics.yml OpenCV's own sample pipeline produced."""
+    from stereorig.cli.calibrate import summary
+
     require_data(demo.data)
-    path = demo.data / "left_intrinsics.yml"
-    demo.camera = stereorig.load_camera(path)
-    demo.log(f"camera: {path}")
-    for line in format_camera(demo.camera, 0):
+    images = [demo.data / n for n in LEFT_IMAGES if (demo.data / n).is_file()]
+    result = stereorig.calibrate([str(p) for p in images], stereorig.Chessboard(9, 6, 0.025))
+    demo.camera = result.camera
+    demo.camera.name = "left"
+    path = demo.out / "left_camera.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    stereorig.save_camera(demo.camera, path, "ros")
+    demo.written.append(path)
+    demo.log(f"calibration of {len(images)} images of opencv-doc's left set:")
+    for line in summary(result).splitlines():
         demo.log("  " + line)
+    reference = stereorig.load_camera(demo.data / "left_intrinsics.yml")
+    demo.log(f"  OpenCV's sample result (left_intrinsics.yml): fx {reference.params[0]:.3f} fy {reference.params[1]:.3f} "
+             f"cx {reference.params[2]:.3f} cy {reference.params[3]:.3f}")
 
 
 def undistort_left_images(demo: Demo) -> None:
@@ -149,7 +162,7 @@ def aloe_disparity(demo: Demo) -> None:
 
 
 STEPS: Tuple[Tuple[str, Callable[[Demo], None]], ...] = (
-    ("camera", load_left_camera),
+    ("calibrate", calibrate_left_camera),
     ("undistort", undistort_left_images),
     ("side by side", side_by_side),
     ("aloe disparity", aloe_disparity),

@@ -51,7 +51,10 @@ def detect(image: Any, target: TargetLike, *, refine: bool = True, window_fracti
 
 def detect_many(images: Sequence[Any], target: TargetLike, *, threads: int = 0, refine: bool = True) -> List[Detection]:
     """:func:`detect` over many images in parallel (``threads`` = 0: every core). Images without a board give
-    ``found = False`` with a message; nothing raises for them."""
+    ``found = False`` with a message; nothing raises for them. A (N, H, W[, C]) array counts as N images."""
+    if isinstance(images, (str, bytes)) or (isinstance(images, np.ndarray) and images.ndim < 3):
+        raise TypeError("images: expected a list of images (numpy arrays), got " +
+                        (f"one {images.ndim}-D array" if isinstance(images, np.ndarray) else type(images).__name__))
     return list(_core.detect_many(list(images), as_target(target), refine=refine, threads=threads))
 
 

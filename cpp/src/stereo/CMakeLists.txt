@@ -15,3 +15,7 @@ target_sources(stereorig PRIVATE
 # Internal headers are included as "stereo/..." from cpp/src.
 target_include_directories(stereorig PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(stereorig PRIVATE hwy::hwy)
+
+# Two-view geometry (epipolar, triangulation) and rectification keep their own source lists.
+add_subdirectory(geometry)
+add_subdirectory(rectify)

@@ -110,11 +110,13 @@ class Pass {
     rrev_ptr_.resize(c.nplanes);
     left_ptr_.resize(c.nplanes);
     for (int p = 0; p < c.nplanes; ++p) rrev_ptr_[p] = rrev_.data() + static_cast<size_t>(p) * span_ - jmin_;
-    cost_.resize(static_cast<size_t>(w) * dp + 64);
-    sum_.resize(static_cast<size_t>(w) * dp + 32);
+    for (int k = 0; k < 2; ++k) {
+      cost_[k].resize(static_cast<size_t>(w) * dp + 64);
+      sum_[k].resize(static_cast<size_t>(w) * dp + 32);
+      h_buf_[k].assign(2 * ls_ + 32, sgm::kInf);
+    }
     rows_.assign(6 * static_cast<size_t>(w) * ls_, sgm::kInf);
     mins_.assign(6 * static_cast<size_t>(w), 0);
-    h_buf_.assign(2 * ls_ + 32, sgm::kInf);
     zeros_.assign(ls_, 0);
     tscratch_.resize(3 * static_cast<size_t>(dp) + 32);
     rscratch_.resize(static_cast<size_t>(w) + dp);
@@ -129,7 +131,6 @@ class Pass {
     a_.paths = paths;
     // 8-bit path costs when they cannot reach 255 (exact: the same values as 16-bit, twice the lanes).
     a_.narrow = c.k->has_narrow && c.invalid_cost + c.o->p2 <= sgm::kMaxNarrow;
-    a_.h_buf = stereo_detail::Align64(h_buf_.data());
     a_.zeros = a_.narrow ? static_cast<const void*>(reinterpret_cast<const uint8_t*>(zeros_.data()) + 1)
                          : static_cast<const void*>(zeros_.data() + 1);
     for (int r = 0; r < 3; ++r) {
@@ -142,49 +143,74 @@ class Pass {
 
   // Runs `count` rows. Rows inside [store_lo, store_hi) store their sums at volume row (y - volume_y0);
   // rows inside [decide_lo, decide_hi) are decided with the stored sums of the other pass; others warm up.
+  // Rows go through the kernel two at a time (interleaved), which gives the same sums as one at a time.
   void Rows(int count, int store_lo, int store_hi, int decide_lo, int decide_hi, uint16_t* volume, int volume_y0,
             cv::Mat* disparity, cv::Mat* confidence) {
     const int w = c_.width, dp = c_.dp;
-    for (int i = 0; i < count; ++i, y_ += step_) {
-      const int y = y_;
-      for (int p = 0; p < c_.nplanes; ++p) {
-        const uint8_t* src = c_.Plane(c_.planes_right, p, y);
-        uint8_t* dst = rrev_.data() + static_cast<size_t>(p) * span_ - jmin_;
-        for (int j = 0; j < w; ++j) dst[j] = src[w - 1 - j];
-        left_ptr_[p] = c_.Plane(c_.planes_left, p, y);
+    for (int done = 0; done < count;) {
+      const int n = count - done >= 2 ? 2 : 1;
+      sgm::PassRowArgs args[2] = {a_, a_};
+      uint16_t* rows_out[2];
+      for (int k = 0; k < n; ++k) {
+        const int y = y_ + k * step_;
+        Costs(y, cost_[k].data());
+        sgm::PassRowArgs& r = args[k];
+        r.cost = cost_[k].data();
+        r.grey = c_.grey8_left.ptr<uint8_t>(y);
+        r.first_row = y == first_;
+        r.grey_prev = r.first_row ? r.grey : c_.grey8_left.ptr<uint8_t>(y - step_);
+        r.h_buf = stereo_detail::Align64(h_buf_[k].data());
+        rows_out[k] = volume + static_cast<ptrdiff_t>(y - volume_y0) * w * dp;
+        r.sum = y >= store_lo && y < store_hi ? rows_out[k] : sum_[k].data();
       }
-      c_.k->cost_row(left_ptr_.data(), rrev_ptr_.data(), c_.nplanes, w, c_.o->min_disparity, c_.d, dp,
-                     c_.invalid_cost, cost_.data());
-      IntensityMix(c_, y, cost_.data());
-      a_.cost = cost_.data();
-      a_.grey = c_.grey8_left.ptr<uint8_t>(y);
-      a_.first_row = y == first_;
-      a_.grey_prev = a_.first_row ? a_.grey : c_.grey8_left.ptr<uint8_t>(y - step_);
-      uint16_t* row = volume + static_cast<size_t>(y - volume_y0) * w * dp;
-      const bool store = y >= store_lo && y < store_hi;
-      a_.sum = store ? row : sum_.data();
-      c_.k->pass_row(a_);
-      for (auto& r : a_.rows) {
-        std::swap(r.prev_l, r.cur_l);
-        std::swap(r.prev_min, r.cur_min);
+      if (n == 2) {
+        for (int i = 0; i < 3; ++i) {  // the second row reads the first's output and writes over the older row
+          std::swap(args[1].rows[i].prev_l, args[1].rows[i].cur_l);
+          std::swap(args[1].rows[i].prev_min, args[1].rows[i].cur_min);
+        }
+        c_.k->pass_rows(args[0], &args[1]);
+      } else {
+        c_.k->pass_rows(args[0], nullptr);
+        for (auto& r : a_.rows) {
+          std::swap(r.prev_l, r.cur_l);
+          std::swap(r.prev_min, r.cur_min);
+        }
       }
-      if (y >= decide_lo && y < decide_hi) {
-        c_.k->wta_row(sum_.data(), row, w, c_.o->min_disparity, c_.d, dp, stereo_detail::Align64(tscratch_.data()),
-                      rscratch_.data(), wta_.data(), right_best_.data());
+      for (int k = 0; k < n; ++k) {
+        const int y = y_ + k * step_;
+        if (y < decide_lo || y >= decide_hi) continue;
+        c_.k->wta_row(sum_[k].data(), rows_out[k], w, c_.o->min_disparity, c_.d, dp,
+                      stereo_detail::Align64(tscratch_.data()), rscratch_.data(), wta_.data(), right_best_.data());
         stereo_detail::FinalizeRow(wta_.data(), right_best_.data(), w, y, c_.grey8_left, c_.grey8_right, *c_.o,
                                    disparity->ptr<float>(y), confidence->ptr<float>(y));
       }
+      y_ += n * step_;
+      done += n;
     }
   }
 
  private:
+  // Matching costs of row y (census Hamming distances, plus the optional intensity term).
+  void Costs(int y, uint8_t* cost) {
+    const int w = c_.width;
+    for (int p = 0; p < c_.nplanes; ++p) {
+      const uint8_t* src = c_.Plane(c_.planes_right, p, y);
+      uint8_t* dst = rrev_.data() + static_cast<size_t>(p) * span_ - jmin_;
+      for (int j = 0; j < w; ++j) dst[j] = src[w - 1 - j];
+      left_ptr_[p] = c_.Plane(c_.planes_left, p, y);
+    }
+    c_.k->cost_row(left_ptr_.data(), rrev_ptr_.data(), c_.nplanes, w, c_.o->min_disparity, c_.d, c_.dp,
+                   c_.invalid_cost, cost);
+    IntensityMix(c_, y, cost);
+  }
+
   const Context& c_;
   int y_, first_, step_;
   size_t ls_;
   int jmin_, span_;
-  Buffer<uint8_t> rrev_, cost_;
+  Buffer<uint8_t> rrev_, cost_[2];
   std::vector<const uint8_t*> rrev_ptr_, left_ptr_;
-  Buffer<uint16_t> sum_, rows_, mins_, h_buf_, zeros_, tscratch_;
+  Buffer<uint16_t> sum_[2], h_buf_[2], rows_, mins_, zeros_, tscratch_;
   Buffer<uint32_t> rscratch_;
   Buffer<sgm::WtaPixel> wta_;
   Buffer<int16_t> right_best_;

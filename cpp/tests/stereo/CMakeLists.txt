@@ -2,3 +2,6 @@
 stereorig_add_test(test_sgm)
 target_compile_definitions(test_sgm PRIVATE STEREORIG_STEREO_DATA="${PROJECT_SOURCE_DIR}/../shared/data/stereo")
 stereorig_add_test(test_reproject)
+stereorig_add_test(test_rectify)
+stereorig_add_test(test_epipolar)
+stereorig_add_test(test_triangulate)

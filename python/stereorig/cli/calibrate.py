@@ -146,7 +146,7 @@ def coverage_scores(result: CameraCalibration) -> Optional[Dict[str, float]]:
     if not full:
         return None
     c = coverage(full, result.image_size, (cols, rows))
-    return {k: float(c[k]) for k in ("x", "y", "size", "skew")}  # type: ignore[literal-required]
+    return {"x": float(c["x"]), "y": float(c["y"]), "size": float(c["size"]), "skew": float(c["skew"])}
 
 
 def report(result: CameraCalibration) -> Dict[str, Any]:
@@ -174,7 +174,7 @@ def summary(result: CameraCalibration) -> str:
     lines.append("")
     lines.append(f"{'view':<40} {'RMS px':>8}")
     limit = FLAG_FACTOR * result.rms
-    for name, rms in zip(result.view_names, result.per_view_rms):
+    for name, rms in zip(_display_names(result.view_names), result.per_view_rms):
         flag = "  <- worst" if rms == float(np.max(result.per_view_rms)) else ("  <- high" if rms > limit else "")
         lines.append(f"{_short(name, 40):<40} {rms:>8.4f}{flag}")
     for name, reason in result.skipped:
@@ -188,6 +188,12 @@ def summary(result: CameraCalibration) -> str:
     lines.append(f"projection uncertainty (1 sigma): centre {u[0]:.3f} px, left edge {u[1]:.3f} px, "
                  f"corner {u[2]:.3f} px")
     return "\n".join(lines)
+
+
+def _display_names(names: List[str]) -> List[str]:
+    """File names without their folder when that keeps them unique."""
+    base = [os.path.basename(n) for n in names]
+    return base if len(set(base)) == len(base) else names
 
 
 def _short(text: str, width: int) -> str:

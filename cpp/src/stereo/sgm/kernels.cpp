@@ -319,28 +319,34 @@ inline uint16_t P2For(const PassRowArgs& a, uint8_t g, uint8_t g_from) {
 
 // One row of a pass: the horizontal path (left-to-right if kPathRight, else right-to-left) sweeps x in its
 // direction; the paths from the previous row only read that row, so they go along in the same sweep.
+// Step(s) handles the s-th pixel of the sweep.
 template <typename T, int NP>
-void PassRowN(const PassRowArgs& a, const int* row_paths, int nrow) {
-  const int w = a.width, dp = a.dp;
-  const size_t ls = static_cast<size_t>(dp) + 2;
-  const bool ascending = (a.paths & kPathRight) != 0;
-  const int offsets[3] = {0, -1, 1};
-  T* hb[2] = {static_cast<T*>(a.h_buf), static_cast<T*>(a.h_buf) + dp};
-  const T* zeros = static_cast<const T*>(a.zeros);
-  uint16_t h_min = 0;
-  const T* prev[NP] = {};
-  uint16_t prev_min[NP] = {}, p2[NP] = {}, out_min[NP] = {};
-  T* out[NP] = {};
-  for (int s = 0; s < w; ++s) {
+class RowSweep {
+ public:
+  RowSweep(const PassRowArgs& a, const int* row_paths) : a_(a), row_paths_(row_paths) {
+    hb_[0] = static_cast<T*>(a.h_buf);
+    hb_[1] = static_cast<T*>(a.h_buf) + a.dp;
+  }
+
+  HWY_INLINE void Step(int s) {
+    const PassRowArgs& a = a_;
+    const int w = a.width, dp = a.dp;
+    const size_t ls = static_cast<size_t>(dp) + 2;
+    const bool ascending = (a.paths & kPathRight) != 0;
+    const int offsets[3] = {0, -1, 1};
+    const T* zeros = static_cast<const T*>(a.zeros);
+    const T* prev[NP] = {};
+    uint16_t prev_min[NP] = {}, p2[NP] = {}, out_min[NP] = {};
+    T* out[NP] = {};
     const int x = ascending ? s : w - 1 - s;
     const int xh = ascending ? x - 1 : x + 1;  // previous pixel of the horizontal path
     const bool h_first = s == 0;
-    prev[0] = h_first ? zeros : hb[s & 1];
-    prev_min[0] = h_first ? 0 : h_min;
+    prev[0] = h_first ? zeros : hb_[s & 1];
+    prev_min[0] = h_first ? 0 : h_min_;
     p2[0] = h_first ? 0 : P2For(a, a.grey[x], a.grey[xh]);
-    out[0] = hb[(s + 1) & 1];
-    for (int j = 0; j < nrow; ++j) {
-      const int r = row_paths[j];
+    out[0] = hb_[(s + 1) & 1];
+    for (int j = 0; j + 1 < NP; ++j) {
+      const int r = row_paths_[j];
       const PathRowBuffers& b = a.rows[r];
       const int xp = x + offsets[r];
       const bool first = a.first_row || xp < 0 || xp >= w;
@@ -351,30 +357,53 @@ void PassRowN(const PassRowArgs& a, const int* row_paths, int nrow) {
     }
     FusedStep<T, NP>(a.cost + static_cast<size_t>(x) * dp, prev, prev_min, p2, out, out_min, a.p1, a.pad_mask, a.d,
                      dp, a.sum + static_cast<size_t>(x) * dp);
-    h_min = out_min[0];
-    for (int j = 0; j < nrow; ++j) a.rows[row_paths[j]].cur_min[x] = out_min[j + 1];
+    h_min_ = out_min[0];
+    for (int j = 0; j + 1 < NP; ++j) a.rows[row_paths_[j]].cur_min[x] = out_min[j + 1];
+  }
+
+ private:
+  const PassRowArgs& a_;
+  const int* row_paths_;
+  T* hb_[2];
+  uint16_t h_min_ = 0;
+};
+
+// One row, or two consecutive rows of the pass interleaved: the second runs two pixels behind the first, which
+// is all it needs of it (x - 1, x, x + 1), so the two horizontal dependency chains overlap in the CPU.
+template <typename T, int NP>
+void PassRowsN(const PassRowArgs& a, const PassRowArgs* b, const int* row_paths) {
+  const int w = a.width;
+  RowSweep<T, NP> first(a, row_paths);
+  if (!b) {
+    for (int s = 0; s < w; ++s) first.Step(s);
+    return;
+  }
+  RowSweep<T, NP> second(*b, row_paths);
+  for (int s = 0; s < w + 2; ++s) {
+    if (s < w) first.Step(s);
+    if (s >= 2) second.Step(s - 2);
   }
 }
 
 template <typename T>
-void PassRowT(const PassRowArgs& a) {
+void PassRowsT(const PassRowArgs& a, const PassRowArgs* b) {
   int row_paths[3] = {0, 0, 0}, nrow = 0;
   if (a.paths & kPathVert) row_paths[nrow++] = 0;
   if (a.paths & kPathDiagA) row_paths[nrow++] = 1;
   if (a.paths & kPathDiagB) row_paths[nrow++] = 2;
   switch (nrow) {
-    case 0: PassRowN<T, 1>(a, row_paths, 0); break;
-    case 1: PassRowN<T, 2>(a, row_paths, 1); break;
-    case 2: PassRowN<T, 3>(a, row_paths, 2); break;
-    default: PassRowN<T, 4>(a, row_paths, 3); break;
+    case 0: PassRowsN<T, 1>(a, b, row_paths); break;
+    case 1: PassRowsN<T, 2>(a, b, row_paths); break;
+    case 2: PassRowsN<T, 3>(a, b, row_paths); break;
+    default: PassRowsN<T, 4>(a, b, row_paths); break;
   }
 }
 
-void PassRow(const PassRowArgs& a) {
+void PassRows(const PassRowArgs& a, const PassRowArgs* b) {
 #if HWY_TARGET != HWY_SCALAR
-  if (a.narrow) return PassRowT<uint8_t>(a);
+  if (a.narrow) return PassRowsT<uint8_t>(a, b);
 #endif
-  PassRowT<uint16_t>(a);
+  PassRowsT<uint16_t>(a, b);
 }
 
 void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d, int dp, uint16_t* tscratch,
@@ -477,7 +506,7 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
 
 const Kernels* GetTargetKernels() {
   static const Kernels k = {hwy::TargetName(HWY_TARGET), static_cast<int>(hn::Lanes(hn::ScalableTag<uint8_t>())),
-                            HWY_TARGET != HWY_SCALAR, &CensusRow, &CostRow, &PassRow, &WtaRow};
+                            HWY_TARGET != HWY_SCALAR, &CensusRow, &CostRow, &PassRows, &WtaRow};
   return &k;
 }
 

@@ -70,7 +70,9 @@ struct Kernels {
   // still-possible range gets invalid_cost.
   void (*cost_row)(const uint8_t* const* left, const uint8_t* const* rrev, int nplanes, int width, int min_disp,
                    int d, int dp, uint8_t invalid_cost, uint8_t* cost);
-  void (*pass_row)(const PassRowArgs& args);
+  // One row of a pass, or (second != null) two consecutive rows interleaved; second's previous-row buffers are
+  // first's current ones, and its current ones first's previous ones (free once first has moved 2 px on).
+  void (*pass_rows)(const PassRowArgs& first, const PassRowArgs* second);
   // Winner-take-all of one row of totals a + b (b may be null; kInf outside the still-possible range), and the
   // best disparity index of every right pixel (-1 if none; smallest index on ties).
   // tscratch: 3 * dp entries (64-byte aligned); rscratch: width + dp entries.
