@@ -3,6 +3,10 @@
 // Prints per configuration, averaged over the trials: time per call, recall of the true inliers, outliers
 // accepted, the mean Sampson distance of the TRUE inliers under each F (the same points for every method),
 // and the mean Sampson distance over each method's own inliers.
+// Thresholds differ in meaning: ours bounds the Sampson distance d_S; FM_RANSAC bounds max(d1, d2), the larger
+// point-to-epipolar-line distance of the two images, and d_S ~ d / sqrt(2) when d1 ~ d2. The row
+// "thr*sqrt2" gives FM_RANSAC the threshold that roughly matches ours in meaning.
+// "stereorig RANSAC+refit" turns off the LO step and the final Levenberg-Marquardt (linear refit only).
 // Usage: bench_epipolar [--trials N] [--threshold PX]
 #include <algorithm>
 #include <chrono>
@@ -103,16 +107,18 @@ int main(int argc, char** argv) try {
               "sampson_true", "sampson_own");
   for (int n : {200, 1000, 4000}) {
     for (double outliers : {0.3, 0.5}) {
-      const char* names[] = {"stereorig LO-RANSAC+LM", "stereorig plain RANSAC", "cv FM_RANSAC", "cv USAC_ACCURATE"};
-      Tally tally[4];
+      const char* names[] = {"stereorig LO-RANSAC+LM", "stereorig RANSAC+refit", "cv FM_RANSAC", "cv FM_RANSAC thr*sqrt2",
+                             "cv USAC_ACCURATE"};
+      Tally tally[5];
       for (int k = 0; k < trials; ++k) {
         const TwoViewScene s = stereorig::test::MakeScene(1000 + 31 * k + n, n, 0.5, outliers);
         Measure(s, Ours(threshold, true, k), &tally[0]);
         Measure(s, Ours(threshold, false, k), &tally[1]);
         Measure(s, OpenCV(cv::FM_RANSAC, threshold), &tally[2]);
-        Measure(s, OpenCV(cv::USAC_ACCURATE, threshold), &tally[3]);
+        Measure(s, OpenCV(cv::FM_RANSAC, threshold * std::sqrt(2.0)), &tally[3]);
+        Measure(s, OpenCV(cv::USAC_ACCURATE, threshold), &tally[4]);
       }
-      for (int m = 0; m < 4; ++m) {
+      for (int m = 0; m < 5; ++m) {
         const Tally& t = tally[m];
         std::printf("%6d %5.2f  %-26s %9.2f %8.4f %8.4f %12.4f %12.4f\n", n, outliers, names[m], t.ms / t.runs,
                     t.recall / t.runs, t.false_rate / t.runs, t.sampson_true / t.runs, t.sampson_own / t.runs);

@@ -6,6 +6,7 @@ target_sources(stereorig PRIVATE
   normal_equations.cpp
   calibrate.cpp
   board_plane_refine.cpp
+  stereo_calibrate.cpp
 )
 # Targets and corner detection (ChArUco through OpenCV contrib's aruco, kept out of the public headers).
 find_package(OpenCV 4 REQUIRED COMPONENTS aruco)

@@ -2,3 +2,4 @@
 stereorig_add_test(test_calibrate)
 stereorig_add_test(test_detect)
 target_link_libraries(test_detect PRIVATE opencv_aruco)  # renders ChArUco boards with OpenCV's own drawing
+stereorig_add_test(test_stereo_calibrate)

@@ -50,7 +50,9 @@ struct StereoRectifyResult {
   // Tx = (R2 T)_x < 0 when the right camera sits at +x); Q: 4x4 disparity-to-depth matrix
   // [1 0 0 -cx1; 0 1 0 -cy1; 0 0 0 f'; 0 0 -1/Tx (cx1 - cx2)/Tx] (cy in place of cx for a vertical rig).
   StereoRectification rectification;
-  // Rectangles of the rectified images in which every pixel comes from inside the source image.
+  // Rectangles of the rectified images in which every pixel comes from inside the source image (judged on the
+  // 9x9 sample grid, as OpenCV does; edges within 1e-6 px of an integer count as that integer, so alpha = 0
+  // gives the whole image).
   PixelRect roi1, roi2;
   int width = 0, height = 0;  // the rectified images' size
   bool vertical = false;      // baseline mostly along y: rectified columns are the epipolar lines
@@ -62,6 +64,9 @@ struct StereoRectifyResult {
 // when |T_y| >= |T_x| after the half rotations), one focal length for both views, principal points centring
 // each view's undistorted image corners, alpha scaling from each view's sampled inner/outer rectangles (a 9x9
 // grid over [0, w] x [0, h], as OpenCV 4.6 samples it), ROIs from the inner rectangles.
+// Agreement with cv::stereoRectify: R1 R2 to 1e-14; P1 P2 Q to ~3e-7 relative (OpenCV's float32 intermediate
+// points) when its internal undistortion (5 fixed-point iterations) converges; with strong lenses that stops
+// short (~0.05 px at the image corners of the opencv-doc rig: 1.5e-5 relative) and ours is the converged value.
 // Throws InvalidArgument for a non-rotation R, a zero or non-finite baseline, mismatched or missing image
 // sizes, alpha outside {-1} U [0, 1], a negative new size, or lenses that do not invert at the sampled pixels.
 StereoRectifyResult StereoRectify(const CameraModel& left, const CameraModel& right, const Rigid3d& right_from_left,

@@ -6,6 +6,7 @@
 // The final Levenberg-Marquardt on the Sampson distances gives the maximum-likelihood-like model the
 // accuracy comparison asks for, which plain RANSAC's final linear refit does not.
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -79,6 +80,32 @@ bool RefitOnInliers(const Points2d& left, const Points2d& right, const std::vect
   return true;
 }
 
+// Fast least squares for the LO step: normal equations (9x9) of the masked matches in the global
+// normalized coordinates, smallest eigenvector, rank 2, back to pixels. The squared conditioning costs
+// digits the LO step does not need (the final refit uses the SVD).
+bool LeastSquaresStep(const Points2d& ln, const Points2d& rn, const std::vector<std::uint8_t>& mask,
+                      const Eigen::Matrix3d& T1, const Eigen::Matrix3d& T2, Eigen::Matrix3d* F) {
+  Eigen::Matrix<double, 9, 9> M = Eigen::Matrix<double, 9, 9>::Zero();
+  int count = 0;
+  for (std::size_t i = 0; i < ln.size(); ++i) {
+    if (!mask[i]) continue;
+    const Eigen::Vector3d a = ln[i].homogeneous(), b = rn[i].homogeneous();
+    Eigen::Matrix<double, 9, 1> row;
+    row << b(0) * a, b(1) * a, b(2) * a;
+    M.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    ++count;
+  }
+  if (count < 8) return false;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(M.selfadjointView<Eigen::Lower>());
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues()(1) > 1e-12 * eig.eigenvalues()(8))) return false;
+  const Eigen::Matrix<double, 9, 1> f = eig.eigenvectors().col(0);
+  Eigen::Matrix3d Fn;
+  Fn << f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7), f(8);
+  const Eigen::Matrix3d Fp = T2.transpose() * geometry::EnforceRank2(Fn) * T1;
+  *F = Fp / Fp.norm();
+  return F->allFinite();
+}
+
 }  // namespace
 
 FundamentalEstimate FindFundamentalRansac(const Points2d& left, const Points2d& right,
@@ -129,7 +156,7 @@ FundamentalEstimate FindFundamentalRansac(const Points2d& left, const Points2d& 
       for (int lo = 0; options.local_optimization && lo < 4 && s.inliers >= 8; ++lo) {
         Evaluate(F, left, right, t2, &mask);
         Eigen::Matrix3d F_lo;
-        if (!RefitOnInliers(left, right, mask, &F_lo)) break;
+        if (!LeastSquaresStep(ln, rn, mask, T1, T2, &F_lo)) break;
         const Score s_lo = Evaluate(F_lo, left, right, t2);
         if (s_lo.cost >= s.cost) break;
         F = F_lo;
