@@ -11,6 +11,7 @@ pybind11_add_module(_core MODULE
   image.cpp
   calib.cpp
   calib_detect.cpp
+  calib_stereo.cpp
   stereo.cpp
 )
 target_link_libraries(_core PRIVATE stereorig)

@@ -13,5 +13,6 @@ PYBIND11_MODULE(_core, m) {
   b::init_image(m);
   b::init_calib_detect(m);
   b::init_calib(m);
+  b::init_calib_stereo(m);
   b::init_stereo(m);
 }

@@ -8,5 +8,6 @@ void init_io(pybind11::module_& m);
 void init_image(pybind11::module_& m);
 void init_calib(pybind11::module_& m);
 void init_calib_detect(pybind11::module_& m);
+void init_calib_stereo(pybind11::module_& m);
 void init_stereo(pybind11::module_& m);
 }  // namespace stereorig::py_bindings

@@ -39,6 +39,7 @@ from stereorig.files import (
 )
 from stereorig.calibration import CameraCalibration, calibrate, calibrate_camera
 from stereorig.images import imread, imwrite
+from stereorig.stereo_calibration import StereoCalibration, calibrate_stereo, stereo_calibrate
 from stereorig.pointcloud import write_ply
 from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
 from stereorig.rotations import rodrigues
@@ -63,6 +64,9 @@ __all__ = [
     "CameraCalibration",
     "calibrate_camera",
     "calibrate",
+    "StereoCalibration",
+    "stereo_calibrate",
+    "calibrate_stereo",
     "Target",
     "Chessboard",
     "Charuco",

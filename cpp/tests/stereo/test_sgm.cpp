@@ -143,6 +143,26 @@ TEST(StereoSGM, IdenticalForEveryThreadCountAndSimdLevel) {
   }
 }
 
+TEST(StereoSGM, StripsAreDeterministicAndCloseToOneStrip) {
+  const auto [left, right] = RandomPair(200, 150, 2, 20, 11);
+  StereoSGMOptions o;
+  o.num_disparities = 32;
+  const cv::Mat whole = StereoSGM(o).Compute(left, right);
+  o.strip_rows = 20;  // 8 strips, each warmed up 48 rows beyond its edges
+  o.num_threads = 1;
+  const cv::Mat strips = StereoSGM(o).Compute(left, right);
+  for (const std::string& simd : StereoSimdTargets())
+    for (int threads : {2, 3}) {
+      o.simd = simd;
+      o.num_threads = threads;
+      EXPECT_TRUE(SameBits(StereoSGM(o).Compute(left, right), strips)) << simd << " " << threads;
+    }
+  int close = 0;
+  for (int y = 0; y < whole.rows; ++y)
+    for (int x = 0; x < whole.cols; ++x) close += std::abs(whole.at<float>(y, x) - strips.at<float>(y, x)) <= 0.5f;
+  EXPECT_GT(close, 0.98 * whole.total());
+}
+
 TEST(StereoBlockMatcher, IdenticalForEveryThreadCountAndSimdLevel) {
   const auto [left, right] = RandomPair(160, 90, 0, 20, 7);
   StereoBlockOptions o;
@@ -321,6 +341,7 @@ TEST(StereoSGM, BadArgumentsThrowNamingThem) {
   ExpectInvalid(with([](auto& o) { o.speckle_size = -1; }), "speckle_size");
   ExpectInvalid(with([](auto& o) { o.speckle_range = -1; }), "speckle_range");
   ExpectInvalid(with([](auto& o) { o.num_threads = -2; }), "num_threads");
+  ExpectInvalid(with([](auto& o) { o.strip_rows = -1; }), "strip_rows");
   ExpectInvalid(with([](auto& o) { o.simd = "avx9"; }), "simd");
   ExpectInvalid(with([](auto& o) { o.intensity_weight = 64, o.intensity_truncation = 255; }), "intensity_weight");
   const StereoSGM m;

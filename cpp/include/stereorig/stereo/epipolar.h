@@ -126,6 +126,9 @@ RelativePose RecoverPose(const Eigen::Matrix3d& E, const Points2d& left_px, cons
 
 // Relative pose from pixel matches alone: FindFundamentalRansac on the pixels, E = EssentialFromFundamental,
 // then RecoverPose on the inliers. `in_front` is the RANSAC inliers that pass the cheirality test.
+// For matches already in normalized coordinates pass K = identity (threshold_px is then in those units).
+// (Unlike cv::findEssentialMat + cv::recoverPose, E comes from a 7-degree-of-freedom F projected onto the
+// essential manifold, not from a 5-point solver: fine for well-spread matches, less so for small motions.)
 struct RelativePoseEstimate {
   RelativePose pose;
   Eigen::Matrix3d E = Eigen::Matrix3d::Zero();

@@ -36,6 +36,10 @@ struct StereoSGMOptions : StereoMatchOptions {
   int p1 = 7;                  // penalty of a 1-pixel disparity change along a path
   int p2 = 100;                // penalty of a larger change (>= p1)
   int p2_gradient = 10;        // > 0: P2 / (1 + |dI| / p2_gradient) along the path, at least p1; 0 = constant
+  // Rows per aggregation strip; 0 = as many as fit in 1 GiB of path-cost sums (a 20-Mpixel pair with 256
+  // disparities then peaks at about 2 GB). Each strip's vertical and diagonal paths start 48 rows outside it,
+  // so smaller strips bound memory further at a small cost in accuracy near strip edges.
+  int strip_rows = 0;
 };
 
 struct StereoBlockOptions : StereoMatchOptions {

@@ -92,6 +92,35 @@ HWY_INLINE uint16_t MinLane(D d, V v) {
 #endif
 }
 
+// Portable slides by one lane for targets without a hand-written version: 128-bit vectors (SSE, NEON, emu128)
+// shift bytes across the pair; wider or scalable ones (SVE, RVV) go through memory, since their byte shifts
+// stay inside 128-bit blocks.
+template <class D, class V>
+HWY_INLINE V SlideUpGeneric(D d, V lower, V cur) {
+  using T = hn::TFromD<D>;
+  const size_t n = hn::Lanes(d);
+#if HWY_TARGET != HWY_SCALAR
+  if (n * sizeof(T) == 16) return hn::CombineShiftRightBytes<16 - sizeof(T)>(d, cur, lower);
+#endif
+  alignas(64) T buf[2 * HWY_LANES(T)];
+  hn::StoreU(lower, d, buf);
+  hn::StoreU(cur, d, buf + n);
+  return hn::LoadU(d, buf + n - 1);
+}
+
+template <class D, class V>
+HWY_INLINE V SlideDownGeneric(D d, V cur, V upper) {
+  using T = hn::TFromD<D>;
+  const size_t n = hn::Lanes(d);
+#if HWY_TARGET != HWY_SCALAR
+  if (n * sizeof(T) == 16) return hn::CombineShiftRightBytes<sizeof(T)>(d, upper, cur);
+#endif
+  alignas(64) T buf[2 * HWY_LANES(T)];
+  hn::StoreU(cur, d, buf);
+  hn::StoreU(upper, d, buf + n);
+  return hn::LoadU(d, buf + 1);
+}
+
 // The lanes of `cur` moved up by one, lane 0 taken from the last lane of `lower` (d - 1 neighbours), and down
 // by one with the last lane from lane 0 of `upper` (d + 1 neighbours): computed in registers, because the
 // horizontal path reads the costs it stored one pixel earlier and an unaligned reload of a fresh store stalls.
@@ -106,11 +135,8 @@ HWY_INLINE V SlideUp1(D d, V lower, V cur) {
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
   return V{_mm256_alignr_epi8(cur.raw, t, 14)};
-#elif HWY_TARGET == HWY_SCALAR
-  (void)d, (void)cur;
-  return lower;
 #else
-  return hn::CombineShiftRightBytes<14>(d, cur, lower);
+  return SlideUpGeneric(d, lower, cur);
 #endif
 }
 
@@ -125,11 +151,8 @@ HWY_INLINE V SlideDown1(D d, V cur, V upper) {
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(cur.raw, upper.raw, 0x21);
   return V{_mm256_alignr_epi8(t, cur.raw, 2)};
-#elif HWY_TARGET == HWY_SCALAR
-  (void)d, (void)cur;
-  return upper;
 #else
-  return hn::CombineShiftRightBytes<2>(d, upper, cur);
+  return SlideDownGeneric(d, cur, upper);
 #endif
 }
 
@@ -144,11 +167,8 @@ HWY_INLINE V SlideUp1x32(D d, V lower, V cur) {
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
   return V{_mm256_alignr_epi8(cur.raw, t, 12)};
-#elif HWY_TARGET == HWY_SCALAR
-  (void)d, (void)cur;
-  return lower;
 #else
-  return hn::CombineShiftRightBytes<12>(d, cur, lower);
+  return SlideUpGeneric(d, lower, cur);
 #endif
 }
 
@@ -163,11 +183,8 @@ HWY_INLINE V SlideUp1x8(D d, V lower, V cur) {
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
   return V{_mm256_alignr_epi8(cur.raw, t, 15)};
-#elif HWY_TARGET == HWY_SCALAR
-  (void)d, (void)cur;
-  return lower;
 #else
-  return hn::CombineShiftRightBytes<15>(d, cur, lower);
+  return SlideUpGeneric(d, lower, cur);
 #endif
 }
 
@@ -181,11 +198,8 @@ HWY_INLINE V SlideDown1x8(D d, V cur, V upper) {
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(cur.raw, upper.raw, 0x21);
   return V{_mm256_alignr_epi8(t, cur.raw, 1)};
-#elif HWY_TARGET == HWY_SCALAR
-  (void)d, (void)cur;
-  return upper;
 #else
-  return hn::CombineShiftRightBytes<1>(d, upper, cur);
+  return SlideDownGeneric(d, cur, upper);
 #endif
 }
 

@@ -16,10 +16,11 @@ struct Strip {
 constexpr int kWarmRows = 48;
 constexpr size_t kVolumeBudget = size_t(1) << 30;  // bytes for the sum volume of a strip
 
-inline std::vector<Strip> PlanStrips(int width, int height, int num_disparities) {
+// strip_rows > 0 asks for strips of (about) that many rows instead of the budget's.
+inline std::vector<Strip> PlanStrips(int width, int height, int num_disparities, int strip_rows = 0) {
   const size_t dp = (static_cast<size_t>(num_disparities) + 63) / 64 * 64;  // the widest SIMD padding
   const size_t row_bytes = static_cast<size_t>(width) * dp * sizeof(unsigned short);
-  const int rows = static_cast<int>(std::max<size_t>(64, kVolumeBudget / row_bytes));
+  const int rows = strip_rows > 0 ? strip_rows : static_cast<int>(std::max<size_t>(64, kVolumeBudget / row_bytes));
   const int count = (height + rows - 1) / rows;
   const int per = (height + count - 1) / count;  // even strips
   std::vector<Strip> strips;
