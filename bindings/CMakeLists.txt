@@ -13,6 +13,8 @@ pybind11_add_module(_core MODULE
   calib_detect.cpp
   calib_stereo.cpp
   stereo.cpp
+  stereo_geometry.cpp
+  stereo_rectify.cpp
 )
 target_link_libraries(_core PRIVATE stereorig)
 target_compile_definitions(_core PRIVATE STEREORIG_VERSION_INFO="${PROJECT_VERSION}")

@@ -15,4 +15,6 @@ PYBIND11_MODULE(_core, m) {
   b::init_calib(m);
   b::init_calib_stereo(m);
   b::init_stereo(m);
+  b::init_stereo_geometry(m);
+  b::init_stereo_rectify(m);
 }

@@ -39,6 +39,15 @@ from stereorig.files import (
 )
 from stereorig.calibration import CameraCalibration, calibrate, calibrate_camera
 from stereorig.images import imread, imwrite
+from stereorig.geometry import (
+    depth_resolution,
+    epilines,
+    essential_from_fundamental,
+    find_fundamental,
+    recover_pose,
+    triangulate,
+)
+from stereorig.rectification import Rectification, stereo_rectify, stereo_rectify_uncalibrated
 from stereorig.stereo_calibration import StereoCalibration, calibrate_stereo, stereo_calibrate
 from stereorig.pointcloud import write_ply
 from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
@@ -65,6 +74,15 @@ __all__ = [
     "calibrate_camera",
     "calibrate",
     "StereoCalibration",
+    "Rectification",
+    "stereo_rectify",
+    "stereo_rectify_uncalibrated",
+    "find_fundamental",
+    "epilines",
+    "triangulate",
+    "essential_from_fundamental",
+    "recover_pose",
+    "depth_resolution",
     "stereo_calibrate",
     "calibrate_stereo",
     "Target",

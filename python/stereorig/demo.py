@@ -161,10 +161,41 @@ def aloe_disparity(demo: Demo) -> None:
              f"f = {ALOE_FOCAL_PX:.0f} px, baseline {1000 * ALOE_BASELINE_M:.0f} mm)")
 
 
+def stereo_rig(demo: Demo) -> None:
+    """Calibrates opencv-doc's stereo set (left/rightNN.jpg), rectifies pair 01 and writes
+    out/stereo/{left.yaml, right.yaml, stereo.yml, report.json} and out/stereo/rectified_01.png (lines every
+    32 rows: matching points share a row)."""
+    from stereorig.cli.rectify import side_by_side
+    from stereorig.cli.stereo_calibrate import rectified_vertical_error
+
+    lefts = [demo.data / n for n in LEFT_IMAGES if (demo.data / n).is_file()]
+    rights = [demo.data / n.name.replace("left", "right") for n in lefts]
+    result = stereorig.calibrate_stereo([str(p) for p in lefts], [str(p) for p in rights],
+                                        stereorig.Chessboard(9, 6, 0.025))
+    rect = stereorig.stereo_rectify(result.left, result.right, result.R, result.T)
+    out = demo.out / "stereo"
+    out.mkdir(parents=True, exist_ok=True)
+    rect.left_camera.name, rect.right_camera.name = "left", "right"
+    stereorig.save_camera(rect.left_camera, out / "left.yaml", "ros")
+    stereorig.save_camera(rect.right_camera, out / "right.yaml", "ros")
+    stereorig.save_calibration(rect.calibration(), out / "stereo.yml", "opencv")
+    demo.written += [out / "left.yaml", out / "right.yaml", out / "stereo.yml"]
+    vertical = rectified_vertical_error(result, rect)
+    a = stereorig.imread(lefts[0], "gray")
+    b = stereorig.imread(rights[0], "gray")
+    la, rb = rect.rectify(a, b)
+    demo.write(out / "rectified_01.png", side_by_side(la, rb))
+    demo.log(f"stereo: {len(result.pair_names)} pairs, RMS {result.rms:.4f} px (OpenCV's sample: 0.444), baseline "
+             f"{1000 * result.baseline:.2f} +- {1000 * result.baseline_std:.2f} mm")
+    demo.log(f"stereo: rectified corners' vertical error RMS {vertical['rms']:.4f} px, max {vertical['max']:.4f} px; "
+             f"{out / 'rectified_01.png'}")
+
+
 STEPS: Tuple[Tuple[str, Callable[[Demo], None]], ...] = (
     ("calibrate", calibrate_left_camera),
     ("undistort", undistort_left_images),
     ("side by side", side_by_side),
+    ("stereo rig", stereo_rig),
     ("aloe disparity", aloe_disparity),
 )
 

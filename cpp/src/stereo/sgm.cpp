@@ -3,9 +3,9 @@
 #include "stereorig/stereo/sgm.h"
 
 #include <algorithm>
+#include <condition_variable>
 #include <cstring>
 #include <memory>
-#include <condition_variable>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -142,12 +142,12 @@ class Pass {
     }
   }
 
-  // Runs `count` rows. Rows inside [store_lo, store_hi) store their sums at volume row (y - volume_y0) and
-  // their matching costs at costs row (y - volume_y0); rows inside [decide_lo, decide_hi) take the costs the
-  // other pass stored and are decided with its stored sums; other rows only warm the paths up.
+  // Runs `count` rows. Rows inside [store_lo, store_hi) store their sums at volume row (y - volume_y0);
+  // rows inside [decide_lo, decide_hi) are decided with the stored sums of the other pass; others warm up.
+  // (Each pass computes its own matching costs: sharing them through memory measured no faster.)
   // Rows go through the kernel two at a time (interleaved), which gives the same sums as one at a time.
-  void Rows(int count, int store_lo, int store_hi, int decide_lo, int decide_hi, uint16_t* volume, uint8_t* costs,
-            int volume_y0, cv::Mat* disparity, cv::Mat* confidence) {
+  void Rows(int count, int store_lo, int store_hi, int decide_lo, int decide_hi, uint16_t* volume, int volume_y0,
+            cv::Mat* disparity, cv::Mat* confidence) {
     const int w = c_.width, dp = c_.dp;
     for (int done = 0; done < count;) {
       const int n = count - done >= 2 ? 2 : 1;
@@ -155,15 +155,9 @@ class Pass {
       uint16_t* rows_out[2];
       for (int k = 0; k < n; ++k) {
         const int y = y_ + k * step_;
-        uint8_t* stored_costs = costs + static_cast<ptrdiff_t>(y - volume_y0) * w * dp;
+        Costs(y, cost_[k].data());
         sgm::PassRowArgs& r = args[k];
-        if (y >= decide_lo && y < decide_hi) {
-          r.cost = stored_costs;  // computed by the other pass
-        } else {
-          uint8_t* out = y >= store_lo && y < store_hi ? stored_costs : cost_[k].data();
-          Costs(y, out);
-          r.cost = out;
-        }
+        r.cost = cost_[k].data();
         r.grey = c_.grey8_left.ptr<uint8_t>(y);
         r.first_row = y == first_;
         r.grey_prev = r.first_row ? r.grey : c_.grey8_left.ptr<uint8_t>(y - step_);
@@ -231,7 +225,6 @@ struct StereoSGM::Workspace {
   std::mutex mutex;
   RawBuffer<uint8_t> planes_left, planes_right;
   RawBuffer<uint16_t> volume;  // one strip of summed path costs: upper half from pass A, lower half from B
-  RawBuffer<uint8_t> costs;    // the same strip's matching costs, computed once and used by both passes
 };
 
 StereoSGM::StereoSGM(const StereoSGMOptions& options)
@@ -317,21 +310,16 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
   size_t max_rows = 0;
   for (const auto& s : strips) max_rows = std::max<size_t>(max_rows, s.end - s.begin);
   uint16_t* volume = ws.volume.Get(max_rows * c.width * c.dp);
-  uint8_t* costs = ws.costs.Get(max_rows * c.width * c.dp + 64);
   for (const sgm::Strip& s : strips) {
     // Pass A runs top-down from the warm-up rows above the strip and stores the upper half [begin, mid); pass B
     // runs bottom-up from below it and stores the lower half [mid, end). Each then carries on into the other's
     // half, deciding those rows from its own sums plus the stored ones.
     const int mid = s.begin + (s.end - s.begin) / 2;
     Pass a(c, s.warm_begin, +1, paths_a), b(c, s.warm_end - 1, -1, paths_b);
-    auto a_first = [&] { a.Rows(mid - s.warm_begin, s.begin, mid, 0, 0, volume, costs, s.begin, nullptr, nullptr); };
-    auto b_first = [&] { b.Rows(s.warm_end - mid, mid, s.end, 0, 0, volume, costs, s.begin, nullptr, nullptr); };
-    auto a_second = [&] {
-      a.Rows(s.end - mid, 0, 0, mid, s.end, volume, costs, s.begin, &disparity, &confidence);
-    };
-    auto b_second = [&] {
-      b.Rows(mid - s.begin, 0, 0, s.begin, mid, volume, costs, s.begin, &disparity, &confidence);
-    };
+    auto a_first = [&] { a.Rows(mid - s.warm_begin, s.begin, mid, 0, 0, volume, s.begin, nullptr, nullptr); };
+    auto b_first = [&] { b.Rows(s.warm_end - mid, mid, s.end, 0, 0, volume, s.begin, nullptr, nullptr); };
+    auto a_second = [&] { a.Rows(s.end - mid, 0, 0, mid, s.end, volume, s.begin, &disparity, &confidence); };
+    auto b_second = [&] { b.Rows(mid - s.begin, 0, 0, s.begin, mid, volume, s.begin, &disparity, &confidence); };
     if (threads >= 2) {
       // Thread B waits for A's half before its second part, and A for B's: one rendezvous in the middle.
       std::mutex m;

@@ -93,10 +93,10 @@ TEST(CorrectMatches, MatchesOpenCVCorrectMatches) {
 TEST(Triangulate, ErrorsAreClear) {
   const auto s = MakeScene(5, 10);
   EXPECT_THROW(TriangulateDLT(s.P_left(), s.P_right(), s.left, Points2d(3)), InvalidArgument);
-  Projection bad = s.P_left();
+  Matrix34d bad = s.P_left();
   bad(0, 0) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(TriangulateDLT(bad, s.P_right(), s.left, s.right), InvalidArgument);
-  EXPECT_THROW(TriangulateOptimal(Projection::Zero(), s.P_right(), s.left, s.right), InvalidArgument);
+  EXPECT_THROW(TriangulateOptimal(Matrix34d::Zero(), s.P_right(), s.left, s.right), InvalidArgument);
   EXPECT_THROW(TriangulateOptimal(s.P_left(), s.P_left(), s.left, s.right), InvalidArgument);  // zero baseline
   Points2d with_nan = s.left;
   with_nan[2].y() = std::numeric_limits<double>::infinity();

@@ -24,13 +24,13 @@ struct TwoViewScene {
   Points2d left_true, right_true;       // exact projections (outliers: still the exact ones)
   std::vector<std::uint8_t> is_inlier;
 
-  Projection P_left() const {
-    Projection P;
+  Matrix34d P_left() const {
+    Matrix34d P;
     P << K_left, Eigen::Vector3d::Zero();
     return P;
   }
-  Projection P_right() const {
-    Projection P;
+  Matrix34d P_right() const {
+    Matrix34d P;
     P << K_right * right_from_left.R, K_right * right_from_left.t;
     return P;
   }

@@ -32,7 +32,7 @@ Points2d Normalize(const Points2d& pixels, const Eigen::Matrix3d& K) {
 // Counts the matches of one pose candidate in front of both cameras (and nearer than max_depth).
 int CountInFront(const Rigid3d& pose, const Points2d& left, const Points2d& right, const std::vector<std::uint8_t>& mask,
                  double max_depth, std::vector<std::uint8_t>* in_front) {
-  Projection P1 = Projection::Zero(), P2;
+  Matrix34d P1 = Matrix34d::Zero(), P2;
   P1.leftCols<3>().setIdentity();
   P2.leftCols<3>() = pose.R;
   P2.col(3) = pose.t;

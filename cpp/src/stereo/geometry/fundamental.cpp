@@ -165,7 +165,7 @@ std::vector<Eigen::Matrix3d> SevenPointNormalized(const Points2d& left, const Po
   return solutions;
 }
 
-Eigen::Vector4d TriangulateOne(const Projection& P1, const Projection& P2, const Eigen::Vector2d& x1,
+Eigen::Vector4d TriangulateOne(const Matrix34d& P1, const Matrix34d& P2, const Eigen::Vector2d& x1,
                                const Eigen::Vector2d& x2) {
   Eigen::Matrix4d A;
   A.row(0) = x1.x() * P1.row(2) - P1.row(0);

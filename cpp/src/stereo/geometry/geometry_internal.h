@@ -41,7 +41,7 @@ inline double SampsonSquared(const Eigen::Matrix3d& F, const Eigen::Vector2d& x1
 }
 
 // Homogeneous DLT point (unit norm, last coordinate >= 0) of one match.
-Eigen::Vector4d TriangulateOne(const Projection& P1, const Projection& P2, const Eigen::Vector2d& x1,
+Eigen::Vector4d TriangulateOne(const Matrix34d& P1, const Matrix34d& P2, const Eigen::Vector2d& x1,
                                const Eigen::Vector2d& x2);
 
 }  // namespace geometry

@@ -16,7 +16,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-void CheckProjections(const Projection& P_left, const Projection& P_right) {
+void CheckProjections(const Matrix34d& P_left, const Matrix34d& P_right) {
   geometry::CheckFinite(P_left, "P_left");
   geometry::CheckFinite(P_right, "P_right");
 }
@@ -33,7 +33,7 @@ void CheckRig(double focal_px, double baseline) {
 
 }  // namespace
 
-std::vector<Eigen::Vector4d> TriangulateDLTHomogeneous(const Projection& P_left, const Projection& P_right,
+std::vector<Eigen::Vector4d> TriangulateDLTHomogeneous(const Matrix34d& P_left, const Matrix34d& P_right,
                                                        const Points2d& left, const Points2d& right) {
   CheckProjections(P_left, P_right);
   geometry::CheckMatches(left, right, 0, "TriangulateDLT");
@@ -42,7 +42,7 @@ std::vector<Eigen::Vector4d> TriangulateDLTHomogeneous(const Projection& P_left,
   return X;
 }
 
-std::vector<Eigen::Vector3d> TriangulateDLT(const Projection& P_left, const Projection& P_right, const Points2d& left,
+std::vector<Eigen::Vector3d> TriangulateDLT(const Matrix34d& P_left, const Matrix34d& P_right, const Points2d& left,
                                             const Points2d& right) {
   const std::vector<Eigen::Vector4d> H = TriangulateDLTHomogeneous(P_left, P_right, left, right);
   std::vector<Eigen::Vector3d> X(H.size());
@@ -50,9 +50,9 @@ std::vector<Eigen::Vector3d> TriangulateDLT(const Projection& P_left, const Proj
   return X;
 }
 
-Eigen::Matrix3d FundamentalFromProjections(const Projection& P_left, const Projection& P_right) {
+Eigen::Matrix3d FundamentalFromProjections(const Matrix34d& P_left, const Matrix34d& P_right) {
   CheckProjections(P_left, P_right);
-  Eigen::JacobiSVD<Projection> svd(P_left, Eigen::ComputeFullV);
+  Eigen::JacobiSVD<Matrix34d> svd(P_left, Eigen::ComputeFullV);
   const auto& s = svd.singularValues();
   Require(s(2) > 1e-12 * s(0), "P_left", "a projection matrix of rank 3");
   const Eigen::Vector4d C_left = svd.matrixV().col(3);  // P_left C = 0: the left camera centre
@@ -104,7 +104,7 @@ void CorrectMatches(const Eigen::Matrix3d& F, const Points2d& left, const Points
   right_corrected->swap(r);
 }
 
-std::vector<Eigen::Vector3d> TriangulateOptimal(const Projection& P_left, const Projection& P_right,
+std::vector<Eigen::Vector3d> TriangulateOptimal(const Matrix34d& P_left, const Matrix34d& P_right,
                                                 const Points2d& left, const Points2d& right) {
   const Eigen::Matrix3d F = FundamentalFromProjections(P_left, P_right);
   geometry::CheckMatches(left, right, 0, "TriangulateOptimal");
@@ -113,7 +113,7 @@ std::vector<Eigen::Vector3d> TriangulateOptimal(const Projection& P_left, const 
   return TriangulateDLT(P_left, P_right, l, r);
 }
 
-double ReprojectionError(const Projection& P, const Eigen::Vector3d& X, const Eigen::Vector2d& x) {
+double ReprojectionError(const Matrix34d& P, const Eigen::Vector3d& X, const Eigen::Vector2d& x) {
   const Eigen::Vector3d p = P * X.homogeneous();
   const double e = (p.head<2>() / p(2) - x).norm();
   return std::isfinite(e) ? e : kNaN;
