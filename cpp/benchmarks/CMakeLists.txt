@@ -28,3 +28,9 @@ add_executable(bench_epipolar bench_epipolar.cpp)
 target_link_libraries(bench_epipolar PRIVATE stereorig opencv_calib3d opencv_core)
 target_include_directories(bench_epipolar PRIVATE "${PROJECT_SOURCE_DIR}/cpp/tests/stereo")  # two_view_scene.h
 target_compile_options(bench_epipolar PRIVATE -Wall -Wextra -Wpedantic)
+
+# Stereo calibration + rectification: OpenCV's stereo_calib sample vs ours, one corner yardstick.
+add_executable(bench_stereo_calibration bench_stereo_calibration.cpp)
+target_link_libraries(bench_stereo_calibration PRIVATE opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
+target_compile_options(bench_stereo_calibration PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(bench_stereo_calibration PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
