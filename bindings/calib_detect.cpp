@@ -46,7 +46,7 @@ void init_calib_detect(py::module_& m) {
       .def_readonly("squares_y", &Target::squares_y)
       .def_readonly("marker", &Target::marker)
       .def_readonly("dictionary", &Target::dictionary)
-      .def_property_readonly("grid_size", [](const Target& t) { return py::make_tuple(t.GridCols(), t.GridRows()); })
+      .def_property_readonly("grid_size", [](const Target& t) { return std::make_tuple(t.GridCols(), t.GridRows()); })
       .def_property_readonly("object_points", [](const Target& t) { return Points3ToNumpy(t.ObjectPoints()); })
       .def("object_points_of", [](const Target& t, const std::vector<int>& ids) { return Points3ToNumpy(t.ObjectPoints(ids)); },
            py::arg("ids"));

@@ -55,7 +55,7 @@ void init_stereo_geometry(py::module_& m) {
             py::gil_scoped_release release;
             F = FundamentalEightPoint(l, r);
           }
-          return py::make_tuple(Mat(F), Mask(std::vector<std::uint8_t>(l.size(), 1)));
+          return std::make_tuple(Mat(F), Mask(std::vector<std::uint8_t>(l.size(), 1)));
         }
         Require(method == "ransac", "method", "'ransac' (LO-RANSAC, Sampson threshold) or '8point'");
         FundamentalRansacOptions o;
@@ -68,7 +68,7 @@ void init_stereo_geometry(py::module_& m) {
           py::gil_scoped_release release;
           e = FindFundamentalRansac(l, r, o);
         }
-        return py::make_tuple(Mat(e.F), Mask(e.inliers));
+        return std::make_tuple(Mat(e.F), Mask(e.inliers));
       },
       py::arg("left_points"), py::arg("right_points"), py::arg("method") = "ransac", py::arg("threshold") = 1.0,
       py::arg("confidence") = 0.999, py::arg("max_iterations") = 10000, py::arg("seed") = 0);
@@ -101,7 +101,7 @@ void init_stereo_geometry(py::module_& m) {
   m.def("decompose_essential",
         [](py::handle E) {
           const EssentialDecomposition d = DecomposeEssential(AsMatrix3(E, "E"));
-          return py::make_tuple(Mat(d.R1), Mat(d.R2), Mat(d.t));
+          return std::make_tuple(Mat(d.R1), Mat(d.R2), Mat(d.t));
         },
         py::arg("E"));
   m.def(
@@ -110,7 +110,7 @@ void init_stereo_geometry(py::module_& m) {
         const RelativePose p = RecoverPose(AsMatrix3(E, "E"), AsPoints2d(left, "left_points"),
                                            AsPoints2d(right, "right_points"), AsMatrix3(K1, "K_left"),
                                            AsMatrix3(K2, "K_right"), max_depth);
-        return py::make_tuple(Mat(p.right_from_left.R), Mat(p.right_from_left.t), Mask(p.in_front));
+        return std::make_tuple(Mat(p.right_from_left.R), Mat(p.right_from_left.t), Mask(p.in_front));
       },
       py::arg("E"), py::arg("left_points"), py::arg("right_points"), py::arg("K_left"), py::arg("K_right"),
       py::arg("max_depth") = 50.0);

@@ -17,7 +17,7 @@ py::array_t<double> Mat(const Eigen::MatrixXd& m) {
   return a;
 }
 
-py::tuple Roi(const PixelRect& r) { return py::make_tuple(r.x, r.y, r.width, r.height); }
+std::tuple<int, int, int, int> Roi(const PixelRect& r) { return {r.x, r.y, r.width, r.height}; }
 
 Rigid3d AsPose(py::handle R, py::handle T) {
   return Rigid3d(AsMatrix3(R, "R"), AsVector3(T, "T"));
@@ -35,7 +35,7 @@ void init_stereo_rectify(py::module_& m) {
       .def_readonly("rectification", &StereoRectifyResult::rectification)
       .def_property_readonly("roi1", [](const StereoRectifyResult& r) { return Roi(r.roi1); })
       .def_property_readonly("roi2", [](const StereoRectifyResult& r) { return Roi(r.roi2); })
-      .def_property_readonly("size", [](const StereoRectifyResult& r) { return py::make_tuple(r.width, r.height); })
+      .def_property_readonly("size", [](const StereoRectifyResult& r) { return std::make_tuple(r.width, r.height); })
       .def_readonly("vertical", &StereoRectifyResult::vertical)
       .def_readonly("baseline", &StereoRectifyResult::baseline);
 
@@ -70,7 +70,7 @@ void init_stereo_rectify(py::module_& m) {
         }
         py::array_t<bool> inliers(static_cast<py::ssize_t>(u.inliers.size()));
         for (std::size_t i = 0; i < u.inliers.size(); ++i) inliers.mutable_data()[i] = u.inliers[i] != 0;
-        return py::make_tuple(Mat(u.H1), Mat(u.H2), inliers);
+        return std::make_tuple(Mat(u.H1), Mat(u.H2), inliers);
       },
       py::arg("left_points"), py::arg("right_points"), py::arg("F"), py::arg("image_size"), py::arg("threshold") = 5.0);
 
@@ -89,7 +89,7 @@ void init_stereo_rectify(py::module_& m) {
                py::gil_scoped_release release;
                out = s(l, r);
              }
-             return py::make_tuple(ToArray(out.first), ToArray(out.second));
+             return std::make_tuple(ToArray(out.first), ToArray(out.second));
            },
            py::arg("left"), py::arg("right"))
       .def_property_readonly("rectification", &StereoRectifier::rectification);

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'Detection', 'DeviceError', 'Error', 'FormatError', 'InvalidArgumentError', 'Rigid3', 'StereoBlockMatcher', 'StereoRectification', 'StereoSGM', 'Target', 'TargetKind', 'Undistorter', 'calibrate_camera', 'detect', 'detect_calibration_format', 'detect_many', 'euler_to_matrix', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'rotation_x', 'rotation_y', 'rotation_z', 'save_calibration', 'save_camera', 'stereo_simd_targets']
+__all__: list[str] = ['Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'Detection', 'DeviceError', 'Error', 'FormatError', 'InvalidArgumentError', 'Rigid3', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'Target', 'TargetKind', 'Undistorter', 'calibrate_camera', 'decompose_essential', 'depth_resolution', 'detect', 'detect_calibration_format', 'detect_many', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fundamental_seven_point', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'stereo_calibrate', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate']
 class Error(Exception):
     ...
 class InvalidArgumentError(ValueError, Error):
@@ -406,6 +406,79 @@ class CameraCalibrationResult:
     @property
     def tvecs(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
+class StereoCalibrationResult:
+    """
+    Raw result of stereorig._core.stereo_calibrate; see stereorig.stereo_calibrate.
+    """
+    @property
+    def E(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def F(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def R(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def T(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def baseline_std(self) -> float:
+        ...
+    @property
+    def covariance(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def dropped(self) -> list[tuple[int, str]]:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def left(self) -> CameraModel:
+        ...
+    @property
+    def left_from_board(self) -> list[Rigid3]:
+        ...
+    @property
+    def pairs(self) -> list[int]:
+        ...
+    @property
+    def param_names(self) -> list[str]:
+        ...
+    @property
+    def per_pair_epipolar_rms(self) -> list[float]:
+        ...
+    @property
+    def per_pair_rms(self) -> list[float]:
+        ...
+    @property
+    def right(self) -> CameraModel:
+        ...
+    @property
+    def right_from_left(self) -> Rigid3:
+        ...
+    @property
+    def rms(self) -> float:
+        ...
+    @property
+    def rms_left(self) -> float:
+        ...
+    @property
+    def rms_right(self) -> float:
+        ...
+    @property
+    def rotation_std(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def sigma(self) -> float:
+        ...
+    @property
+    def std(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def translation_std(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
 class StereoSGM:
     """
     Semi-global matcher for rectified pairs: census cost (census=(width, height), 9x7 or 5x5 typical; an optional
@@ -520,9 +593,63 @@ class StereoBlockMatcher:
     @property
     def uniqueness(self) -> float:
         ...
+class StereoRectifyResult:
+    """
+    R1 R2 P1 P2 Q and valid ROIs of a rectified pair.
+    """
+    @property
+    def P1(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def P2(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def Q(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def R1(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def R2(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def baseline(self) -> float:
+        ...
+    @property
+    def rectification(self) -> StereoRectification:
+        ...
+    @property
+    def roi1(self) -> tuple[int, int, int, int]:
+        ...
+    @property
+    def roi2(self) -> tuple[int, int, int, int]:
+        ...
+    @property
+    def size(self) -> tuple[int, int]:
+        ...
+    @property
+    def vertical(self) -> bool:
+        ...
+class StereoRectifier:
+    """
+    Rectification maps of both cameras, built once; call it on pairs.
+    """
+    def __call__(self, left: typing.Any, right: typing.Any) -> tuple[numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]]:
+        ...
+    def __init__(self, left: CameraModel, right: CameraModel, rectification: StereoRectifyResult) -> None:
+        ...
+    @property
+    def rectification(self) -> StereoRectifyResult:
+        ...
 def calibrate_camera(object_points: typing.Any, image_points: typing.Any, image_size: typing.Any, model: str = 'plumb_bob', fix_principal_point: bool = False, fix_aspect_ratio: bool = False, zero_tangent_dist: bool = False, num_radial: typing.SupportsInt | typing.SupportsIndex = -1, fixed: collections.abc.Sequence[str] = [], initial: CameraModel | None = None, loss: str = '', loss_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, reject_outliers: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200) -> CameraCalibrationResult:
     """
     Raw calibration (points are copied into C++); stereorig.calibrate_camera is the documented entry point.
+    """
+def decompose_essential(E: typing.Any) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    ...
+def depth_resolution(depth: typing.SupportsFloat | typing.SupportsIndex, focal_px: typing.SupportsFloat | typing.SupportsIndex, baseline: typing.SupportsFloat | typing.SupportsIndex, disparity_step: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> float:
+    """
+    Depth change of one disparity step at depth Z: Z^2 * step / (f B): stereo is precise only near the rig.
     """
 def detect(image: typing.Any, target: Target, refine: bool = True, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7) -> Detection:
     ...
@@ -530,10 +657,18 @@ def detect_calibration_format(path: str) -> str:
     ...
 def detect_many(images: typing.Any, target: Target, refine: bool = True, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[Detection]:
     ...
+def epilines(points: typing.Any, which_image: typing.SupportsInt | typing.SupportsIndex, F: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    ...
+def essential_from_fundamental(F: typing.Any, K_left: typing.Any, K_right: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    ...
 def euler_to_matrix(psi: typing.SupportsFloat | typing.SupportsIndex, phi: typing.SupportsFloat | typing.SupportsIndex, theta: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     """
     R = Rx(psi) Ry(phi) Rz(theta) (the lecture's convention).
     """
+def find_fundamental(left_points: typing.Any, right_points: typing.Any, method: str = 'ransac', threshold: typing.SupportsFloat | typing.SupportsIndex = 1.0, confidence: typing.SupportsFloat | typing.SupportsIndex = 0.999, max_iterations: typing.SupportsInt | typing.SupportsIndex = 10000, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.bool]]:
+    ...
+def fundamental_seven_point(left_points: typing.Any, right_points: typing.Any) -> list[numpy.typing.NDArray[numpy.float64]]:
+    ...
 def imread(path: str, mode: str = 'unchanged') -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     """
     Image as numpy: (H, W) grey or (H, W, 3) RGB, uint8 or uint16 as stored. mode: 'unchanged', 'gray', 'color'.
@@ -564,6 +699,8 @@ def pixel_ray(camera: CameraModel, cam_from_world: Rigid3, pixel: typing.Any) ->
     """
 def projection_uncertainty(result: CameraCalibrationResult, pixels: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     ...
+def recover_pose(E: typing.Any, left_points: typing.Any, right_points: typing.Any, K_left: typing.Any, K_right: typing.Any, max_depth: typing.SupportsFloat | typing.SupportsIndex = 50.0) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.bool]]:
+    ...
 def refine_in_board_plane(image: typing.Any, camera: CameraModel, cam_from_board: Rigid3, target: Target, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], points: typing.Any, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7) -> numpy.typing.NDArray[numpy.float64]:
     """
     Corners re-localized in a fronto-parallel, undistorted resampling of the board (Datta et al. 2009).
@@ -576,18 +713,32 @@ def rodrigues_to_matrix(rvec: typing.Any) -> numpy.typing.NDArray[numpy.float64]
     """
     3x3 rotation matrix of an angle-axis vector (angle = norm, radians).
     """
+def ros_rectified_cameras(left: CameraModel, right: CameraModel, rectification: StereoRectifyResult) -> tuple[CameraModel, CameraModel]:
+    """
+    Left and right cameras carrying ROS camera_info's R and P (the right P with Tx = -fx' B).
+    """
 def rotation_x(angle: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def rotation_y(angle: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def rotation_z(angle: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     ...
+def sampson_distances(F: typing.Any, left_points: typing.Any, right_points: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    ...
 def save_calibration(calibration: Calibration, path: str, format: str = 'auto') -> None:
     ...
 def save_camera(camera: CameraModel, path: str, format: str = 'auto') -> None:
+    ...
+def stereo_calibrate(object_points: typing.Any, left_points: typing.Any, right_points: typing.Any, left: CameraModel, right: CameraModel, fix_intrinsics: bool = False, fix_principal_point: bool = False, fix_aspect_ratio: bool = False, zero_tangent_dist: bool = False, num_radial: typing.SupportsInt | typing.SupportsIndex = -1, max_pair_rotation_deg: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> StereoCalibrationResult:
+    ...
+def stereo_rectify(left: CameraModel, right: CameraModel, R: typing.Any, T: typing.Any, alpha: typing.SupportsFloat | typing.SupportsIndex = -1.0, zero_disparity: bool = True, new_size: typing.Any = None) -> StereoRectifyResult:
+    ...
+def stereo_rectify_uncalibrated(left_points: typing.Any, right_points: typing.Any, F: typing.Any, image_size: typing.Any, threshold: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.bool]]:
     ...
 def stereo_simd_targets() -> list[str]:
     """
     SIMD code paths of the stereo matchers this CPU runs, best first; the last is the portable one.
     """
+def triangulate(P1: typing.Any, P2: typing.Any, left_points: typing.Any, right_points: typing.Any, method: str = 'optimal') -> numpy.typing.NDArray[numpy.float64]:
+    ...
 __version__: str = '0.1.0'

@@ -27,9 +27,9 @@ class Rectification:
         self.P1: FloatArray = raw.P1
         self.P2: FloatArray = raw.P2
         self.Q: FloatArray = raw.Q
-        self.roi1: Tuple[int, int, int, int] = tuple(raw.roi1)  # type: ignore[assignment]
-        self.roi2: Tuple[int, int, int, int] = tuple(raw.roi2)  # type: ignore[assignment]
-        self.size: Tuple[int, int] = tuple(raw.size)  # type: ignore[assignment]
+        self.roi1: Tuple[int, int, int, int] = raw.roi1
+        self.roi2: Tuple[int, int, int, int] = raw.roi2
+        self.size: Tuple[int, int] = raw.size
         self.vertical: bool = raw.vertical
         self.baseline: float = raw.baseline
         self.left_camera, self.right_camera = _core.ros_rectified_cameras(left, right, raw)

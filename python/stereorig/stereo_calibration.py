@@ -146,6 +146,7 @@ def calibrate_stereo(
     right_index = {n: i for i, n in enumerate(rc.view_names)}
     obj, lp, rp, used, dropped = [], [], [], [], []
     board = lc.target
+    assert board is not None  # calibrate() records the target it detected
     for k, (a, b) in enumerate(zip(_labels(left_images), _labels(right_images))):
         if a not in left_index or b not in right_index:
             side = "left" if a not in left_index else "right"

@@ -64,7 +64,8 @@ def run(args: argparse.Namespace) -> int:
     if len(left) != len(right):
         raise CliError(f"--right: expected one image per --left image ({len(left)}), got {len(right)}")
     model = "equidistant" if args.model == "fisheye" else args.model
-    result = stereorig.calibrate_stereo(left, right, stereorig.Chessboard(*args.size, args.square), model,
+    cols, rows = args.size
+    result = stereorig.calibrate_stereo(left, right, stereorig.Chessboard(cols, rows, args.square), model,
                                         fix_intrinsics=args.fix_intrinsics)
     rect = stereorig.stereo_rectify(result.left, result.right, result.R, result.T, alpha=args.alpha)
     os.makedirs(args.out, exist_ok=True)
