@@ -84,6 +84,7 @@ void Judge(const char* name, const Rig& rig, const Set& yard) {
     }
     n_all += a.size();
     mean /= static_cast<double>(a.size());
+    std::printf("%s.pair%02zu_mean %.6f\n", name, i, mean);
     sum_mean += mean * mean;
   }
   std::printf("%s.pair_mean_rms %.6f\n%s.vertical_rms %.6f\n%s.vertical_max %.6f\n", name,
