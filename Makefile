@@ -57,7 +57,7 @@ demo: build
 	$(VPY) -m stereorig.demo --out out/demo
 
 bench: build
-	@for b in benchmarks/*.py; do echo "== $$b"; $(VPY) $$b || exit 1; done
+	@for b in benchmarks/[!_]*.py; do echo "== $$b"; $(VPY) $$b || exit 1; done
 
 clean:
 	rm -rf build $(VENV) out

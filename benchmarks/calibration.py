@@ -15,22 +15,11 @@ import os
 import subprocess
 import sys
 import time
-from pathlib import Path
 from typing import Dict
 
-REPO = Path(__file__).resolve().parent.parent
+from _binaries import find_binary  # benchmarks/ is on sys.path when a script here runs
+
 DATA = "/usr/share/doc/opencv-doc/examples/data"
-
-
-def find_binary(name: str) -> Path:
-    default = REPO / "build" / "wheel" / "cpp" / "benchmarks" / name
-    if default.is_file():
-        return default
-    others = sorted((p for p in (REPO / "build").glob(f"*/cpp/benchmarks/{name}") if p.is_file()),
-                    key=lambda p: p.stat().st_mtime, reverse=True)
-    if not others:
-        sys.exit(f"{name} not found: run `make build` first")
-    return others[0]
 
 
 def run_cpp() -> Dict[str, float]:

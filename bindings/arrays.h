@@ -33,6 +33,9 @@ cv::Size AsSize(py::handle obj, const char* name);
 // numpy buffer (no copy) when each row is contiguous; other layouts are copied first.
 // The returned Mat borrows the memory of `keep_alive`, which the caller must hold while it is used.
 cv::Mat AsImage(py::handle obj, const char* name, py::object* keep_alive);
+// Eigen matrices and vectors as new float64 numpy arrays (copies: Eigen results are temporaries).
+py::array_t<double> ToNumpy(const Eigen::MatrixXd& m);
+py::array_t<double> ToNumpyVector(const Eigen::VectorXd& v);
 // Hands a Mat's buffer to numpy without copying (the array owns a reference to the Mat's data).
 py::array ToArray(const cv::Mat& mat);
 

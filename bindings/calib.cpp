@@ -10,14 +10,6 @@
 namespace stereorig::py_bindings {
 namespace {
 
-py::array_t<double> MatrixToNumpy(const Eigen::MatrixXd& m) {
-  py::array_t<double> a({m.rows(), m.cols()});
-  auto r = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
-  return a;
-}
-
 template <int K>
 std::vector<std::vector<Eigen::Matrix<double, K, 1>>> AsViews(py::handle obj, const char* name) {
   if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj))
@@ -82,14 +74,14 @@ void init_calib(py::module_& m) {
                                Eigen::MatrixXd m(static_cast<Eigen::Index>(r.cam_from_board.size()), 3);
                                for (std::size_t v = 0; v < r.cam_from_board.size(); ++v)
                                  m.row(static_cast<Eigen::Index>(v)) = MatrixToRodrigues(r.cam_from_board[v].R).transpose();
-                               return MatrixToNumpy(m);
+                               return ToNumpy(m);
                              })
       .def_property_readonly("tvecs",
                              [](const CameraCalibrationResult& r) {
                                Eigen::MatrixXd m(static_cast<Eigen::Index>(r.cam_from_board.size()), 3);
                                for (std::size_t v = 0; v < r.cam_from_board.size(); ++v)
                                  m.row(static_cast<Eigen::Index>(v)) = r.cam_from_board[v].t.transpose();
-                               return MatrixToNumpy(m);
+                               return ToNumpy(m);
                              })
       .def_readonly("cam_from_board", &CameraCalibrationResult::cam_from_board)
       .def_property_readonly("rejected",
@@ -99,9 +91,9 @@ void init_calib(py::module_& m) {
                                return out;
                              })
       .def_readonly("param_names", &CameraCalibrationResult::param_names)
-      .def_property_readonly("covariance", [](const CameraCalibrationResult& r) { return MatrixToNumpy(r.covariance); })
-      .def_property_readonly("std", [](const CameraCalibrationResult& r) { return MatrixToNumpy(r.std); })
-      .def_property_readonly("pose_std", [](const CameraCalibrationResult& r) { return MatrixToNumpy(r.pose_std); })
+      .def_property_readonly("covariance", [](const CameraCalibrationResult& r) { return ToNumpy(r.covariance); })
+      .def_property_readonly("std", [](const CameraCalibrationResult& r) { return ToNumpy(r.std); })
+      .def_property_readonly("pose_std", [](const CameraCalibrationResult& r) { return ToNumpy(r.pose_std); })
       .def_readonly("free", &CameraCalibrationResult::free)
       .def_readonly("sigma", &CameraCalibrationResult::sigma)
       .def_readonly("iterations", &CameraCalibrationResult::iterations)

@@ -9,16 +9,6 @@
 namespace stereorig::py_bindings {
 namespace {
 
-py::array_t<double> Mat(const Eigen::MatrixXd& m) {
-  py::array_t<double> a({m.rows(), m.cols()});
-  auto r = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
-  return a;
-}
-
-py::array_t<double> Vec(const Eigen::VectorXd& v) { return py::array_t<double>(v.size(), v.data()); }
-
 std::vector<std::vector<Eigen::Vector3d>> Views3(py::handle obj, const char* name) {
   std::vector<std::vector<Eigen::Vector3d>> out;
   for (py::handle item : obj) {
@@ -49,10 +39,10 @@ void init_calib_stereo(py::module_& m) {
       .def_readonly("left", &StereoCalibrationResult::left)
       .def_readonly("right", &StereoCalibrationResult::right)
       .def_readonly("right_from_left", &StereoCalibrationResult::right_from_left)
-      .def_property_readonly("R", [](const StereoCalibrationResult& r) { return Mat(r.right_from_left.R); })
-      .def_property_readonly("T", [](const StereoCalibrationResult& r) { return Vec(r.right_from_left.t); })
-      .def_property_readonly("E", [](const StereoCalibrationResult& r) { return Mat(r.E); })
-      .def_property_readonly("F", [](const StereoCalibrationResult& r) { return Mat(r.F); })
+      .def_property_readonly("R", [](const StereoCalibrationResult& r) { return ToNumpy(r.right_from_left.R); })
+      .def_property_readonly("T", [](const StereoCalibrationResult& r) { return ToNumpyVector(r.right_from_left.t); })
+      .def_property_readonly("E", [](const StereoCalibrationResult& r) { return ToNumpy(r.E); })
+      .def_property_readonly("F", [](const StereoCalibrationResult& r) { return ToNumpy(r.F); })
       .def_readonly("rms", &StereoCalibrationResult::rms)
       .def_readonly("rms_left", &StereoCalibrationResult::rms_left)
       .def_readonly("rms_right", &StereoCalibrationResult::rms_right)
@@ -67,10 +57,10 @@ void init_calib_stereo(py::module_& m) {
                                return out;
                              })
       .def_readonly("param_names", &StereoCalibrationResult::param_names)
-      .def_property_readonly("covariance", [](const StereoCalibrationResult& r) { return Mat(r.covariance); })
-      .def_property_readonly("std", [](const StereoCalibrationResult& r) { return Vec(r.std); })
-      .def_property_readonly("rotation_std", [](const StereoCalibrationResult& r) { return Vec(r.rotation_std); })
-      .def_property_readonly("translation_std", [](const StereoCalibrationResult& r) { return Vec(r.translation_std); })
+      .def_property_readonly("covariance", [](const StereoCalibrationResult& r) { return ToNumpy(r.covariance); })
+      .def_property_readonly("std", [](const StereoCalibrationResult& r) { return ToNumpyVector(r.std); })
+      .def_property_readonly("rotation_std", [](const StereoCalibrationResult& r) { return ToNumpyVector(r.rotation_std); })
+      .def_property_readonly("translation_std", [](const StereoCalibrationResult& r) { return ToNumpyVector(r.translation_std); })
       .def_readonly("baseline_std", &StereoCalibrationResult::baseline_std)
       .def_readonly("sigma", &StereoCalibrationResult::sigma)
       .def_readonly("iterations", &StereoCalibrationResult::iterations);

@@ -12,20 +12,6 @@
 namespace stereorig::py_bindings {
 namespace {
 
-py::array_t<double> ToNumpy(const Eigen::MatrixXd& m) {
-  py::array_t<double> a({m.rows(), m.cols()});
-  auto r = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
-  return a;
-}
-
-py::array_t<double> ToNumpyVector(const Eigen::VectorXd& v) {
-  py::array_t<double> a(v.size());
-  std::copy(v.data(), v.data() + v.size(), a.mutable_data());
-  return a;
-}
-
 CameraModel MakeCamera(py::handle K, py::handle dist, py::handle size, const std::string& model, py::handle R,
                        py::handle P, const std::string& name) {
   const ModelId id = ParseModelName(model);

@@ -10,14 +10,6 @@
 namespace stereorig::py_bindings {
 namespace {
 
-py::array_t<double> Mat(const Eigen::MatrixXd& m) {
-  py::array_t<double> a({m.rows(), m.cols()});
-  auto r = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
-  return a;
-}
-
 Points2d AsPoints2d(py::handle obj, const char* name) {
   const DoubleArray a = AsPoints(obj, name, 2);
   Points2d out(a.ndim() == 1 ? 1 : static_cast<std::size_t>(a.shape(0)));
@@ -55,7 +47,7 @@ void init_stereo_geometry(py::module_& m) {
             py::gil_scoped_release release;
             F = FundamentalEightPoint(l, r);
           }
-          return std::make_tuple(Mat(F), Mask(std::vector<std::uint8_t>(l.size(), 1)));
+          return std::make_tuple(ToNumpy(F), Mask(std::vector<std::uint8_t>(l.size(), 1)));
         }
         Require(method == "ransac", "method", "'ransac' (LO-RANSAC, Sampson threshold) or '8point'");
         FundamentalRansacOptions o;
@@ -68,7 +60,7 @@ void init_stereo_geometry(py::module_& m) {
           py::gil_scoped_release release;
           e = FindFundamentalRansac(l, r, o);
         }
-        return std::make_tuple(Mat(e.F), Mask(e.inliers));
+        return std::make_tuple(ToNumpy(e.F), Mask(e.inliers));
       },
       py::arg("left_points"), py::arg("right_points"), py::arg("method") = "ransac", py::arg("threshold") = 1.0,
       py::arg("confidence") = 0.999, py::arg("max_iterations") = 10000, py::arg("seed") = 0);
@@ -76,7 +68,7 @@ void init_stereo_geometry(py::module_& m) {
         [](py::handle left, py::handle right) {
           std::vector<py::array_t<double>> out;
           for (const auto& F : FundamentalSevenPoint(AsPoints2d(left, "left_points"), AsPoints2d(right, "right_points")))
-            out.push_back(Mat(F));
+            out.push_back(ToNumpy(F));
           return out;
         },
         py::arg("left_points"), py::arg("right_points"));
@@ -95,13 +87,13 @@ void init_stereo_geometry(py::module_& m) {
         py::arg("points"), py::arg("which_image"), py::arg("F"));
   m.def("essential_from_fundamental",
         [](py::handle F, py::handle K1, py::handle K2) {
-          return Mat(EssentialFromFundamental(AsMatrix3(F, "F"), AsMatrix3(K1, "K_left"), AsMatrix3(K2, "K_right")));
+          return ToNumpy(EssentialFromFundamental(AsMatrix3(F, "F"), AsMatrix3(K1, "K_left"), AsMatrix3(K2, "K_right")));
         },
         py::arg("F"), py::arg("K_left"), py::arg("K_right"));
   m.def("decompose_essential",
         [](py::handle E) {
           const EssentialDecomposition d = DecomposeEssential(AsMatrix3(E, "E"));
-          return std::make_tuple(Mat(d.R1), Mat(d.R2), Mat(d.t));
+          return std::make_tuple(ToNumpy(d.R1), ToNumpy(d.R2), ToNumpy(d.t));
         },
         py::arg("E"));
   m.def(
@@ -110,7 +102,7 @@ void init_stereo_geometry(py::module_& m) {
         const RelativePose p = RecoverPose(AsMatrix3(E, "E"), AsPoints2d(left, "left_points"),
                                            AsPoints2d(right, "right_points"), AsMatrix3(K1, "K_left"),
                                            AsMatrix3(K2, "K_right"), max_depth);
-        return std::make_tuple(Mat(p.right_from_left.R), Mat(p.right_from_left.t), Mask(p.in_front));
+        return std::make_tuple(ToNumpy(p.right_from_left.R), ToNumpy(p.right_from_left.t), Mask(p.in_front));
       },
       py::arg("E"), py::arg("left_points"), py::arg("right_points"), py::arg("K_left"), py::arg("K_right"),
       py::arg("max_depth") = 50.0);

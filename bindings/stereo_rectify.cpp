@@ -9,14 +9,6 @@
 namespace stereorig::py_bindings {
 namespace {
 
-py::array_t<double> Mat(const Eigen::MatrixXd& m) {
-  py::array_t<double> a({m.rows(), m.cols()});
-  auto r = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
-  return a;
-}
-
 std::tuple<int, int, int, int> Roi(const PixelRect& r) { return {r.x, r.y, r.width, r.height}; }
 
 Rigid3d AsPose(py::handle R, py::handle T) {
@@ -27,11 +19,11 @@ Rigid3d AsPose(py::handle R, py::handle T) {
 
 void init_stereo_rectify(py::module_& m) {
   py::class_<StereoRectifyResult>(m, "StereoRectifyResult", "R1 R2 P1 P2 Q and valid ROIs of a rectified pair.")
-      .def_property_readonly("R1", [](const StereoRectifyResult& r) { return Mat(r.rectification.R1); })
-      .def_property_readonly("R2", [](const StereoRectifyResult& r) { return Mat(r.rectification.R2); })
-      .def_property_readonly("P1", [](const StereoRectifyResult& r) { return Mat(r.rectification.P1); })
-      .def_property_readonly("P2", [](const StereoRectifyResult& r) { return Mat(r.rectification.P2); })
-      .def_property_readonly("Q", [](const StereoRectifyResult& r) { return Mat(r.rectification.Q); })
+      .def_property_readonly("R1", [](const StereoRectifyResult& r) { return ToNumpy(r.rectification.R1); })
+      .def_property_readonly("R2", [](const StereoRectifyResult& r) { return ToNumpy(r.rectification.R2); })
+      .def_property_readonly("P1", [](const StereoRectifyResult& r) { return ToNumpy(r.rectification.P1); })
+      .def_property_readonly("P2", [](const StereoRectifyResult& r) { return ToNumpy(r.rectification.P2); })
+      .def_property_readonly("Q", [](const StereoRectifyResult& r) { return ToNumpy(r.rectification.Q); })
       .def_readonly("rectification", &StereoRectifyResult::rectification)
       .def_property_readonly("roi1", [](const StereoRectifyResult& r) { return Roi(r.roi1); })
       .def_property_readonly("roi2", [](const StereoRectifyResult& r) { return Roi(r.roi2); })
@@ -70,7 +62,7 @@ void init_stereo_rectify(py::module_& m) {
         }
         py::array_t<bool> inliers(static_cast<py::ssize_t>(u.inliers.size()));
         for (std::size_t i = 0; i < u.inliers.size(); ++i) inliers.mutable_data()[i] = u.inliers[i] != 0;
-        return std::make_tuple(Mat(u.H1), Mat(u.H2), inliers);
+        return std::make_tuple(ToNumpy(u.H1), ToNumpy(u.H2), inliers);
       },
       py::arg("left_points"), py::arg("right_points"), py::arg("F"), py::arg("image_size"), py::arg("threshold") = 5.0);
 
