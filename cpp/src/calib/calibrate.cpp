@@ -160,7 +160,7 @@ class Solver {
     for (int round = 0;; ++round) {
       result.iterations += Solve(mask);
       if (options_.reject_outliers <= 0 || round >= 10) break;
-      if (!RejectOutliers(&result)) break;
+      if (!RejectOutliers(mask.aspect_ratio, &result)) break;
     }
     Fill(mask, &result);
     return result;
@@ -225,8 +225,8 @@ class Solver {
   // solution): inlier when its residual norm is within k sigma, sigma per coordinate from the median
   // residual norm of the current inliers (a Rayleigh median is 1.1774 sigma), robust to the outliers
   // themselves. True when the inlier set changed.
-  bool RejectOutliers(CameraCalibrationResult* result) {
-    const double aspect = options_.fix_aspect_ratio ? params_[0] / params_[1] : 0;
+  // aspect > 0: fx follows aspect * fy (the fx entry is stale while solving).
+  bool RejectOutliers(double aspect, CameraCalibrationResult* result) {
     std::vector<double> norms;
     for (std::size_t v = 0; v < X_.size(); ++v)
       for (std::size_t i = 0; i < X_[v].size(); ++i)

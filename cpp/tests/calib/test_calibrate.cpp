@@ -234,6 +234,20 @@ TEST(CalibrateCamera, RejectsInjectedOutliers) {
   EXPECT_LT(e_huber, e_plain);
 }
 
+TEST(CalibrateCamera, RejectsOutliersWithFixedAspectRatio) {
+  const CameraModel square(ModelId::kPlumbBob, 640, 480, {530.0, 530.0, 322.0, 241.0, -0.28, 0.09, 0.001, -0.0005, -0.01});
+  Synthetic s = MakeViews(square, 12, 6, 0.1);
+  s.image[4][20] += Eigen::Vector2d(5, 3);
+  CalibrateOptions o;
+  o.fix_aspect_ratio = true;
+  o.reject_outliers = 5;
+  const CameraCalibrationResult r = CalibrateCamera(s.object, s.image, 640, 480, o);
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_EQ(r.rejected[0].view, 4);
+  EXPECT_EQ(r.rejected[0].index, 20);
+  EXPECT_DOUBLE_EQ(r.camera.fx(), r.camera.fy());
+}
+
 TEST(CalibrateCamera, ProjectionUncertaintyMatchesMonteCarlo) {
   const Synthetic s = MakeViews(TrueCamera(), 10, 21, 0.2);
   const CameraCalibrationResult r = CalibrateCamera(s.object, s.image, 640, 480);
