@@ -25,6 +25,7 @@ add_library(stereorig::stereorig ALIAS stereorig)
 # Each later layer lists its own sources (target_sources) in cpp/src/<layer>/CMakeLists.txt.
 add_subdirectory(src/calib)
 add_subdirectory(src/stereo)
+add_subdirectory(src/devices)
 target_include_directories(stereorig PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>"

@@ -6,6 +6,7 @@ packages=(
   python3 python3-venv python3-dev
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libgtest-dev
   libopenni2-dev libusb-1.0-0-dev
+  libfreenect-dev  # Kinect v1 backend; ships fakenect, the replay library the tests drive
   libopencv-contrib-dev  # aruco (ChArUco targets)
   libhwy-dev  # Google Highway: portable SIMD with run-time dispatch (SGM kernels)
   opencv-doc  # real test data: OpenCV's chessboards and Middlebury Aloe

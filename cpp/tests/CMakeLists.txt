@@ -17,3 +17,4 @@ stereorig_add_test(test_io)
 # Later layers keep their tests in their own folder (cpp/tests/<layer>/).
 add_subdirectory(calib)
 add_subdirectory(stereo)
+add_subdirectory(devices)

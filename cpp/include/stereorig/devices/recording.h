@@ -1,0 +1,54 @@
+#pragma once
+// The portable recording format every backend can write and the playback backend reads:
+//   DIR/frames.csv            one row per frame: set,stream,index,timestamp,host_time,file
+//   DIR/<stream>/<set>.png    depth and IR as 16-bit grey PNG, colour as 8-bit RGB PNG
+//   DIR/<stream>.yaml         the stream's intrinsics (ROS camera_info), when given
+// PNG is lossless, so depth in millimetres survives exactly; timestamps are written with 9 decimals.
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "stereorig/camera/camera_model.h"
+#include "stereorig/devices/device.h"
+
+namespace stereorig {
+
+class DirectoryRecorder {
+ public:
+  // Creates `directory` (and its parents). Throws DeviceError if it holds a frames.csv already, unless
+  // `overwrite`. PNG encoding runs on a background thread; Write blocks only when `max_pending` sets wait.
+  explicit DirectoryRecorder(const std::string& directory, bool overwrite = false, std::size_t max_pending = 64);
+  ~DirectoryRecorder();
+  DirectoryRecorder(const DirectoryRecorder&) = delete;
+  DirectoryRecorder& operator=(const DirectoryRecorder&) = delete;
+
+  void SetIntrinsics(StreamType stream, const CameraModel& camera);
+  // Queues a frame set (its pixels are shared, not copied). Throws DeviceError if an earlier write failed.
+  void Write(const FrameSet& set);
+  // Writes everything queued and closes frames.csv; idempotent. Throws DeviceError if a write failed.
+  void Close();
+  std::int64_t sets_written() const;
+  const std::string& directory() const { return directory_; }
+
+ private:
+  void Run();
+  void WriteSet(const FrameSet& set, std::int64_t number);
+
+  std::string directory_;
+  std::size_t max_pending_;
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<FrameSet> pending_;
+  bool closing_ = false;
+  bool closed_ = false;
+  std::string error_;
+  std::int64_t queued_ = 0;
+  std::int64_t written_ = 0;
+  std::FILE* csv_ = nullptr;
+  std::thread worker_;
+};
+
+}  // namespace stereorig

@@ -1,0 +1,1 @@
+# libfreenect backend: filled in by its owner.

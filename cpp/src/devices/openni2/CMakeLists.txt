@@ -1,0 +1,1 @@
+# OpenNI2 backend: filled in by its owner.
