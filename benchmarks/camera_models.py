@@ -11,63 +11,9 @@ Exit status: the binary's own, or 1 if it cannot be found or run.
 """
 from __future__ import annotations
 
-import os
-import subprocess
 import sys
-from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
-BINARY = "bench_camera"
-
-
-def find_binary(argv: list[str]) -> tuple[Path | None, list[str], list[Path]]:
-    """Returns (binary or None, arguments for it, the places tried)."""
-    tried: list[Path] = []
-    if argv and not argv[0].startswith("-"):
-        return Path(argv[0]), argv[1:], tried
-    env = os.environ.get("STEREORIG_BENCH_CAMERA")
-    if env:
-        return Path(env), argv, tried
-    default = REPO / "build" / "wheel" / "cpp" / "benchmarks" / BINARY
-    tried.append(default)
-    if default.is_file():
-        return default, argv, tried
-    others = sorted(
-        (p for p in (REPO / "build").glob(f"*/cpp/benchmarks/{BINARY}") if p.is_file()),
-        key=lambda p: p.stat().st_mtime,
-        reverse=True,
-    )
-    tried.append(REPO / "build" / "*" / "cpp" / "benchmarks" / BINARY)
-    return (others[0] if others else None), argv, tried
-
-
-def main(argv: list[str]) -> int:
-    if argv and argv[0] in ("-h", "--help"):
-        print(__doc__)
-        return 0
-    binary, args, tried = find_binary(argv)
-    if binary is None:
-        print(
-            f"camera_models.py: {BINARY} not found (tried {', '.join(str(p) for p in tried)}); build it with "
-            "`make build` or set STEREORIG_BENCH_CAMERA",
-            file=sys.stderr,
-        )
-        return 1
-    if not (binary.is_file() and os.access(binary, os.X_OK)):
-        print(f"camera_models.py: {binary} is not an executable file", file=sys.stderr)
-        return 1
-    print(f"# {binary}", flush=True)
-    try:
-        # Output streams straight through (the binary prints its table line by line).
-        result = subprocess.run([str(binary), *args], check=False)
-    except OSError as e:
-        print(f"camera_models.py: cannot run {binary}: {e}", file=sys.stderr)
-        return 1
-    if result.returncode != 0:
-        print(f"camera_models.py: {binary.name} failed with exit status {result.returncode}", file=sys.stderr)
-        return result.returncode if result.returncode > 0 else 1
-    return 0
-
+from _binaries import run_passthrough  # benchmarks/ is on sys.path when a script here runs
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(run_passthrough("bench_camera", "STEREORIG_BENCH_CAMERA", sys.argv[1:], __doc__ or ""))
