@@ -9,6 +9,7 @@
 #include <memory>
 #include <thread>
 
+#include "bundle_solver.h"
 #include "normal_equations.h"
 #include "parameter_mask.h"
 #include "reprojection_cost.h"
@@ -192,20 +193,12 @@ class Solver {
     } else if (!fixed.empty()) {
       problem.SetManifold(params_, new ceres::SubsetManifold(kNumParams, fixed));
     }
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_SCHUR;
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (auto& pose : poses_) ordering->AddElementToGroup(pose.data(), 0);
-    ordering->AddElementToGroup(params_, 1);
-    solver_options.linear_solver_ordering = ordering;
-    solver_options.max_num_iterations = options_.max_iterations;
-    solver_options.function_tolerance = 1e-14;
-    solver_options.gradient_tolerance = 1e-14;
-    solver_options.parameter_tolerance = 1e-12;
-    solver_options.logging_type = ceres::SILENT;
+    std::vector<double*> pose_blocks;
+    for (auto& pose : poses_) pose_blocks.push_back(pose.data());
     // Threads only pay off on large problems; small ones are dominated by thread start-up.
     const int hw = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-    solver_options.num_threads = options_.threads > 0 ? options_.threads : (used > 20000 ? hw : 1);
+    const ceres::Solver::Options solver_options = calib_internal::BundleSolverOptions(
+        pose_blocks, {params_}, options_.max_iterations, options_.threads > 0 ? options_.threads : (used > 20000 ? hw : 1));
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, &problem, &summary);
     if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost))

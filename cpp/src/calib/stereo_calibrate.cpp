@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 
+#include "bundle_solver.h"
 #include "normal_equations.h"
 #include "parameter_mask.h"
 #include "reprojection_cost.h"
@@ -201,19 +202,10 @@ StereoCalibrationResult StereoCalibrate(const Points3& object_points, const Poin
   };
   hold(pl, mask_l);
   hold(pr, mask_r);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (auto& p : poses) ordering->AddElementToGroup(p.data(), 0);
-  ordering->AddElementToGroup(pl.data(), 1);
-  ordering->AddElementToGroup(pr.data(), 1);
-  ordering->AddElementToGroup(rig.data(), 1);
-  so.linear_solver_ordering = ordering;
-  so.max_num_iterations = options.max_iterations;
-  so.function_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
+  std::vector<double*> pose_blocks;
+  for (auto& p : poses) pose_blocks.push_back(p.data());
+  const ceres::Solver::Options so =
+      calib_internal::BundleSolverOptions(pose_blocks, {pl.data(), pr.data(), rig.data()}, options.max_iterations);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost))
