@@ -52,6 +52,18 @@ from stereorig.stereo_calibration import StereoCalibration, calibrate_stereo, st
 from stereorig.pointcloud import write_ply
 from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
 from stereorig.rotations import rodrigues
+from stereorig.devices import (
+    Device,
+    DeviceInfo,
+    DirectoryRecorder,
+    Frame,
+    FrameSet,
+    VideoMode,
+    colorize_depth,
+    device_backends,
+    list_devices,
+    open,
+)
 
 __all__ = [
     "__version__",
@@ -108,6 +120,16 @@ __all__ = [
     "stereo_simd_targets",
     "reproject_image_to_3d",
     "write_ply",
+    "Device",
+    "DeviceInfo",
+    "DirectoryRecorder",
+    "Frame",
+    "FrameSet",
+    "VideoMode",
+    "colorize_depth",
+    "device_backends",
+    "list_devices",
+    "open",
     "get_cmake_dir",
     "get_include_dir",
 ]

@@ -11,7 +11,8 @@ import sys
 from typing import Callable, List, Optional, Sequence
 
 import stereorig
-from stereorig.cli import calibrate, convert, disparity, info, rectify, stereo_calibrate, undistort
+from stereorig.cli import (calibrate, convert, devices, disparity, info, record, rectify, snapshot,
+                           stereo_calibrate, undistort)
 from stereorig.cli.errors import PROG, CliError, Parser, describe
 
 Command = Callable[[argparse.Namespace], int]
@@ -23,7 +24,8 @@ def build_parser() -> Parser:
     parser.add_argument("--version", action="version", version=f"{PROG} {stereorig.__version__}")
     commands = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", parser_class=Parser)
     commands.required = True
-    for module in (info, convert, undistort, calibrate, stereo_calibrate, rectify, disparity):
+    for module in (info, convert, undistort, calibrate, stereo_calibrate, rectify, disparity, devices, record,
+                   snapshot):
         module.add_parser(commands)
     return parser
 
