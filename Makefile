@@ -8,7 +8,7 @@ JOBS ?= 2
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 export CCACHE_DIR ?= $(CURDIR)/build/ccache
 
-.PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan demo bench clean
+.PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan test-hardware demo bench clean
 
 deps:
 	./scripts/install-deps.sh
@@ -40,6 +40,10 @@ test-python: build
 # A C++ app built against the installed package (find_package(stereorig CONFIG)), then run.
 test-examples: build
 	$(VPY) scripts/build_cpp_example.py
+
+# Real cameras (Xtion / PrimeSense / Kinect v1) plugged into this machine; fails when none is present.
+test-hardware: build
+	cd tests && ../$(VPY) -m pytest -q hardware
 
 test-stubs: build
 	$(VPY) scripts/check_stubs.py

@@ -240,9 +240,11 @@ void init_devices(py::module_& m) {
       .def_readonly("frame_sets", &DeviceStats::frame_sets)
       .def_readonly("dropped", &DeviceStats::dropped, "Sets lost because the read queue was full.")
       .def_readonly("skipped", &DeviceStats::skipped, "Sets discarded on purpose by latest mode.")
+      .def_readonly("unpaired", &DeviceStats::unpaired,
+                    "Frames replaced by a newer frame of their stream before the other streams caught up.")
       .def("__repr__", [](const DeviceStats& s) {
         return "DeviceStats(frame_sets=" + std::to_string(s.frame_sets) + ", dropped=" + std::to_string(s.dropped) +
-               ", skipped=" + std::to_string(s.skipped) + ")";
+               ", skipped=" + std::to_string(s.skipped) + ", unpaired=" + std::to_string(s.unpaired) + ")";
       });
 
   py::class_<BackendInfo>(m, "BackendInfo", "A device backend and whether this build has it.")

@@ -42,3 +42,7 @@ def make_cameras() -> dict[str, stereorig.CameraModel]:
 @pytest.fixture(params=["pinhole", "plumb_bob", "rational_polynomial", "equidistant"])
 def camera(request: pytest.FixtureRequest) -> stereorig.CameraModel:
     return make_cameras()[request.param]
+
+
+# tests/hardware needs a real camera: `make test-hardware` runs it; `make test` does not collect it.
+collect_ignore = ["hardware"]

@@ -52,6 +52,7 @@ from stereorig.stereo_calibration import StereoCalibration, calibrate_stereo, st
 from stereorig.pointcloud import write_ply
 from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
 from stereorig.rotations import rodrigues
+from stereorig import virtual_camera
 from stereorig.devices import (
     Device,
     DeviceInfo,
@@ -130,6 +131,7 @@ __all__ = [
     "device_backends",
     "list_devices",
     "open",
+    "virtual_camera",
     "get_cmake_dir",
     "get_include_dir",
 ]

@@ -27,7 +27,9 @@ void FrameAssembler::Push(Frame frame) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!running_ || !failure_.empty()) return;
     if (std::find(streams_.begin(), streams_.end(), frame.stream) == streams_.end()) return;
-    pending_[frame.stream] = std::move(frame);
+    auto [slot, fresh] = pending_.try_emplace(frame.stream);
+    if (!fresh) ++stats_.unpaired;  // e.g. depth at 60 fps with colour at 30: every other depth frame
+    slot->second = std::move(frame);
     if (pending_.size() < streams_.size()) return;
     FrameSet set;
     set.index = stats_.frame_sets++;

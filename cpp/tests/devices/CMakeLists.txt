@@ -2,3 +2,37 @@
 stereorig_add_test(test_device_core)
 # The core tests include internal headers (devices/...).
 target_include_directories(test_device_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+
+# libfreenect backend: replayed by fakenect (a drop-in libfreenect.so.0.5 picked by LD_LIBRARY_PATH) from dump
+# folders the tests write. Every test runs in its own process: fakenect plays one dump per process.
+get_property(_stereorig_fakenect_dir GLOBAL PROPERTY STEREORIG_FAKENECT_DIR)
+if(_stereorig_fakenect_dir)
+  add_executable(test_freenect test_freenect.cpp)
+  target_link_libraries(test_freenect PRIVATE stereorig GTest::gtest_main)
+  gtest_discover_tests(test_freenect DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_stereorig_fakenect_dir}" TIMEOUT 60)
+  add_executable(test_freenect_real test_freenect_real.cpp)
+  target_link_libraries(test_freenect_real PRIVATE stereorig GTest::gtest_main)
+  gtest_discover_tests(test_freenect_real DISCOVERY_TIMEOUT 60)
+elseif(TARGET PkgConfig::FREENECT)
+  message(WARNING "libfreenect found without fakenect: the freenect backend's tests are not built")
+endif()
+
+# OpenNI2 backend: Debian's libOpenNI2 loads the drivers of a private tree (a copy of libOpenNI2.so.0 with
+# OpenNI2/Drivers/ holding DummyDevice, OniFile and our virtual camera) that LD_LIBRARY_PATH puts first.
+get_property(_stereorig_openni2_tree GLOBAL PROPERTY STEREORIG_OPENNI2_TREE)
+if(_stereorig_openni2_tree)
+  get_property(_stereorig_openni2_src GLOBAL PROPERTY STEREORIG_OPENNI2_SOURCE_DIR)
+  foreach(_t test_openni2_vcam test_openni2_dummy test_openni2_playback)
+    add_executable(${_t} ${_t}.cpp)
+    target_link_libraries(${_t} PRIVATE stereorig GTest::gtest_main opencv_core)
+    target_include_directories(${_t} PRIVATE ${_stereorig_openni2_src})  # virtual_camera/scene.h
+    add_dependencies(${_t} stereorig_openni2_tree)
+    gtest_discover_tests(${_t} DISCOVERY_TIMEOUT 60
+      PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_stereorig_openni2_tree}" TIMEOUT 30)
+  endforeach()
+  # Against the system's OpenNI2 and drivers: a real camera when one is plugged in.
+  add_executable(test_openni2_real test_openni2_real.cpp)
+  target_link_libraries(test_openni2_real PRIVATE stereorig GTest::gtest_main)
+  gtest_discover_tests(test_openni2_real DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+endif()

@@ -104,6 +104,7 @@ TEST(FrameAssembler, GroupsOneFramePerStream) {
   EXPECT_EQ(set->Find(StreamType::kDepth)->index, 1);
   EXPECT_EQ(set->Find(StreamType::kColor)->index, 0);
   EXPECT_EQ(set->Find(StreamType::kIr), nullptr);
+  EXPECT_EQ(a.Stats().unpaired, 1);  // depth 0 never reached a set
 }
 
 TEST(FrameAssembler, QueueDropsOldestAndCounts) {

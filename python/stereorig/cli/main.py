@@ -12,7 +12,7 @@ from typing import Callable, List, Optional, Sequence
 
 import stereorig
 from stereorig.cli import (calibrate, convert, devices, disparity, info, record, rectify, snapshot,
-                           stereo_calibrate, undistort)
+                           stereo_calibrate, undistort, virtual_camera)
 from stereorig.cli.errors import PROG, CliError, Parser, describe
 
 Command = Callable[[argparse.Namespace], int]
@@ -25,7 +25,7 @@ def build_parser() -> Parser:
     commands = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", parser_class=Parser)
     commands.required = True
     for module in (info, convert, undistort, calibrate, stereo_calibrate, rectify, disparity, devices, record,
-                   snapshot):
+                   snapshot, virtual_camera):
         module.add_parser(commands)
     return parser
 

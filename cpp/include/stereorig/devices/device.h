@@ -106,7 +106,8 @@ struct FrameSet {
   const Frame* Find(StreamType type) const;
 };
 
-// What Start asks for. Empty `streams` starts each stream the device has, in its default mode.
+// What Start asks for. Empty `streams` starts depth and colour where the device has them (IR only on request:
+// PrimeSense and Kinect sensors cannot stream colour and IR together), else whatever it has, in default modes.
 struct StartOptions {
   std::map<StreamType, ModeRequest> streams;
   bool registration = false;  // depth warped to the colour camera (OpenNI2: hardware, set after streams start)
@@ -122,6 +123,7 @@ struct DeviceStats {
   std::int64_t frame_sets = 0;  // assembled since Start
   std::int64_t dropped = 0;     // sets lost because the queue was full (queue mode only)
   std::int64_t skipped = 0;     // sets discarded by latest mode
+  std::int64_t unpaired = 0;    // frames replaced by a newer frame of their stream before their set completed
 };
 
 // A named device setting: exposure, gain, tilt, LED, ...; read-only ones report sensor values.
