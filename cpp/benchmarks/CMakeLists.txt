@@ -34,3 +34,7 @@ add_executable(bench_stereo_calibration bench_stereo_calibration.cpp)
 target_link_libraries(bench_stereo_calibration PRIVATE opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
 target_compile_options(bench_stereo_calibration PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(bench_stereo_calibration PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
+# Frame-set delivery in C++ (the floor for benchmarks/devices.py's Python loop on the same recording).
+add_executable(bench_devices bench_devices.cpp)
+target_link_libraries(bench_devices PRIVATE stereorig)
+target_compile_options(bench_devices PRIVATE -Wall -Wextra -Wpedantic)
