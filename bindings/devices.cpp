@@ -104,16 +104,10 @@ ModeRequest AsModeRequest(py::handle obj, const std::string& stream) {
   return r;
 }
 
-DeviceOptions AsOptions(const py::kwargs& kwargs) {
-  DeviceOptions out;
-  for (auto item : kwargs) {
-    const std::string key = py::str(item.first);
-    py::handle v = item.second;
-    if (py::isinstance<py::bool_>(v)) out[key] = v.cast<bool>() ? "1" : "0";
-    else if (py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v) || py::isinstance<py::str>(v))
-      out[key] = py::str(v);
-    else throw py::type_error(key + ": device options must be bool, int, float or str");
-  }
+// {'depth': StreamInfo, ...} in the device's order of streams.
+std::map<std::string, StreamInfo> StreamsByName(const DeviceInfo& d) {
+  std::map<std::string, StreamInfo> out;
+  for (const StreamInfo& s : d.streams) out[StreamName(s.type)] = s;
   return out;
 }
 
@@ -137,7 +131,13 @@ void init_devices(py::module_& m) {
       .def_readonly("fps", &VideoMode::fps)
       .def_property_readonly("format", [](const VideoMode& v) { return PixelFormatName(v.format); })
       .def_property_readonly("size", [](const VideoMode& v) { return py::make_tuple(v.width, v.height); })
-      .def("__eq__", [](const VideoMode& a, const VideoMode& b) { return a == b; })
+      .def(
+          "__eq__",
+          [](const VideoMode& a, const py::object& other) -> py::object {
+            if (!py::isinstance<VideoMode>(other)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+            return py::bool_(a == other.cast<VideoMode>());
+          },
+          py::arg("other"))
       .def("__hash__", [](const VideoMode& v) { return py::hash(py::str(ToString(v))); })
       .def("__repr__", &ModeRepr);
 
@@ -156,12 +156,7 @@ void init_devices(py::module_& m) {
       .def_readonly("name", &DeviceInfo::name)
       .def_readonly("vendor", &DeviceInfo::vendor)
       .def_readonly("serial", &DeviceInfo::serial)
-      .def_property_readonly("streams",
-                             [](const DeviceInfo& d) {
-                               py::dict out;
-                               for (const StreamInfo& s : d.streams) out[StreamName(s.type)] = s;
-                               return out;
-                             },
+      .def_property_readonly("streams", &StreamsByName,
                              "{'depth': StreamInfo, 'color': ..., 'ir': ...} for the streams the device has.")
       .def("__repr__", [](const DeviceInfo& d) { return "DeviceInfo('" + d.uri + "', '" + d.name + "')"; });
 
@@ -216,7 +211,9 @@ void init_devices(py::module_& m) {
         return s.Find(StreamFromName(name)) != nullptr;
       })
       .def("__len__", [](const FrameSet& s) { return s.frames.size(); })
-      .def("__iter__", [](const FrameSet& s) { return py::iter(py::cast(s.frames)); })
+      .def(
+          "__iter__", [](const FrameSet& s) { return py::make_iterator(s.frames.begin(), s.frames.end()); },
+          py::keep_alive<0, 1>())
       .def("__repr__", [](const FrameSet& s) {
         std::string names;
         for (const Frame& f : s.frames) names += (names.empty() ? "" : ", ") + std::string(StreamName(f.stream));
@@ -259,12 +256,7 @@ void init_devices(py::module_& m) {
                                               "An open camera. Use as a context manager; iterate for frame sets.")
       .def_property_readonly("info", &Device::Info, py::return_value_policy::copy)
       .def_property_readonly("uri", [](const Device& d) { return d.Info().uri; })
-      .def_property_readonly("streams",
-                             [](const Device& d) {
-                               py::dict out;
-                               for (const StreamInfo& s : d.Info().streams) out[StreamName(s.type)] = s;
-                               return out;
-                             },
+      .def_property_readonly("streams", [](const Device& d) { return StreamsByName(d.Info()); },
                              "{'depth': StreamInfo, ...}: each stream with its modes.")
       .def(
           "start",
@@ -308,7 +300,7 @@ void init_devices(py::module_& m) {
       .def_property_readonly("is_streaming", &Device::IsStreaming)
       .def_property_readonly("active_modes",
                              [](const Device& d) {
-                               py::dict out;
+                               std::map<std::string, VideoMode> out;
                                for (const auto& [type, mode] : d.ActiveModes()) out[StreamName(type)] = mode;
                                return out;
                              })
@@ -360,10 +352,13 @@ void init_devices(py::module_& m) {
         d.Close();
       })
       .def("__enter__", [](py::object self) { return self; })
-      .def("__exit__", [](Device& d, py::args) {
-        py::gil_scoped_release release;
-        d.Close();
-      })
+      .def(
+          "__exit__",
+          [](Device& d, const py::object&, const py::object&, const py::object&) {
+            py::gil_scoped_release release;
+            d.Close();
+          },
+          py::arg("exc_type"), py::arg("exc"), py::arg("traceback"))
       .def("__repr__", [](const Device& d) {
         return "Device('" + d.Info().uri + "', " + (d.IsStreaming() ? "streaming" : "stopped") + ")";
       });
@@ -377,12 +372,11 @@ void init_devices(py::module_& m) {
       "Every device of every compiled backend that is present now.");
   m.def(
       "_open_device",
-      [](const std::string& uri, const py::kwargs& kwargs) {
-        const DeviceOptions options = AsOptions(kwargs);
+      [](const std::string& uri, const DeviceOptions& options) {
         py::gil_scoped_release release;
         return std::shared_ptr<Device>(OpenDevice(uri, options));
       },
-      py::arg("uri"));
+      py::arg("uri"), py::arg("options"), "OpenDevice with string options (stereorig.open converts them).");
   m.def("device_backends", &Backends, "The device backends this build knows and whether each is available.");
 
   py::class_<DirectoryRecorder>(m, "DirectoryRecorder",
@@ -407,10 +401,13 @@ void init_devices(py::module_& m) {
       .def_property_readonly("sets_written", &DirectoryRecorder::sets_written)
       .def_property_readonly("directory", &DirectoryRecorder::directory)
       .def("__enter__", [](py::object self) { return self; })
-      .def("__exit__", [](DirectoryRecorder& r, py::args) {
-        py::gil_scoped_release release;
-        r.Close();
-      });
+      .def(
+          "__exit__",
+          [](DirectoryRecorder& r, const py::object&, const py::object&, const py::object&) {
+            py::gil_scoped_release release;
+            r.Close();
+          },
+          py::arg("exc_type"), py::arg("exc"), py::arg("traceback"));
 }
 
 }  // namespace stereorig::py_bindings

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'Detection', 'DeviceError', 'Error', 'FormatError', 'InvalidArgumentError', 'Rigid3', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'Target', 'TargetKind', 'Undistorter', 'calibrate_camera', 'decompose_essential', 'depth_resolution', 'detect', 'detect_calibration_format', 'detect_many', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fundamental_seven_point', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'stereo_calibrate', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate']
+__all__: list[str] = ['BackendInfo', 'Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'ControlInfo', 'Detection', 'Device', 'DeviceError', 'DeviceInfo', 'DeviceStats', 'DirectoryRecorder', 'Error', 'FormatError', 'Frame', 'FrameSet', 'InvalidArgumentError', 'Rigid3', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'StreamInfo', 'Target', 'TargetKind', 'Undistorter', 'VideoMode', 'calibrate_camera', 'decompose_essential', 'depth_resolution', 'detect', 'detect_calibration_format', 'detect_many', 'device_backends', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fundamental_seven_point', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'stereo_calibrate', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate']
 class Error(Exception):
     ...
 class InvalidArgumentError(ValueError, Error):
@@ -641,6 +641,308 @@ class StereoRectifier:
     @property
     def rectification(self) -> StereoRectifyResult:
         ...
+class VideoMode:
+    """
+    A stream mode: size, frame rate and pixel format.
+    """
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __init__(self, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, fps: typing.SupportsFloat | typing.SupportsIndex, format: str) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def format(self) -> str:
+        ...
+    @property
+    def fps(self) -> float:
+        ...
+    @property
+    def height(self) -> int:
+        ...
+    @property
+    def size(self) -> tuple[int, int]:
+        ...
+    @property
+    def width(self) -> int:
+        ...
+class StreamInfo:
+    """
+    One stream of a device and the modes it offers.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def default_mode(self) -> VideoMode:
+        ...
+    @property
+    def modes(self) -> list[VideoMode]:
+        ...
+    @property
+    def type(self) -> str:
+        ...
+class DeviceInfo:
+    """
+    A device as list_devices() finds it.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def backend(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def serial(self) -> str:
+        ...
+    @property
+    def streams(self) -> dict[str, StreamInfo]:
+        """
+        {'depth': StreamInfo, 'color': ..., 'ir': ...} for the streams the device has.
+        """
+    @property
+    def uri(self) -> str:
+        ...
+    @property
+    def vendor(self) -> str:
+        ...
+class Frame:
+    """
+    One image of one stream, with the device's and the host's timestamps.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def data(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        The pixels as a read-only numpy array over the driver's buffer (no copy; the array keeps the buffer alive). depth: uint16 (H, W) in mm (format depth_1mm) or 100 um; color: uint8 (H, W, 3) RGB; ir: uint16 or uint8 (H, W). Use .copy() to modify.
+        """
+    @property
+    def depth_scale(self) -> typing.Any:
+        """
+        Metres per depth unit (0.001 or 0.0001); None for non-metric frames.
+        """
+    @property
+    def format(self) -> str:
+        ...
+    @property
+    def height(self) -> int:
+        ...
+    @property
+    def host_time(self) -> float:
+        """
+        Host monotonic clock (time.monotonic()) in seconds when the frame arrived.
+        """
+    @property
+    def index(self) -> int:
+        """
+        The driver's frame number.
+        """
+    @property
+    def stream(self) -> str:
+        ...
+    @property
+    def timestamp(self) -> float:
+        """
+        Device clock in seconds.
+        """
+    @property
+    def width(self) -> int:
+        ...
+class FrameSet:
+    """
+    The frames of one instant, one per started stream.
+    """
+    def __contains__(self, arg0: str) -> bool:
+        ...
+    def __getitem__(self, arg0: str) -> Frame:
+        ...
+    def __iter__(self) -> collections.abc.Iterator[Frame]:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def color(self) -> typing.Any:
+        ...
+    @property
+    def depth(self) -> typing.Any:
+        ...
+    @property
+    def frames(self) -> list[Frame]:
+        ...
+    @property
+    def index(self) -> int:
+        """
+        Counts frame sets since start(); a gap means sets were dropped.
+        """
+    @property
+    def ir(self) -> typing.Any:
+        ...
+class ControlInfo:
+    """
+    A device setting with its range.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def default(self) -> float:
+        ...
+    @property
+    def description(self) -> str:
+        ...
+    @property
+    def maximum(self) -> float:
+        ...
+    @property
+    def minimum(self) -> float:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def read_only(self) -> bool:
+        ...
+    @property
+    def step(self) -> float:
+        ...
+class DeviceStats:
+    """
+    Frame-set counters since start().
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def dropped(self) -> int:
+        """
+        Sets lost because the read queue was full.
+        """
+    @property
+    def frame_sets(self) -> int:
+        ...
+    @property
+    def skipped(self) -> int:
+        """
+        Sets discarded on purpose by latest mode.
+        """
+    @property
+    def unpaired(self) -> int:
+        """
+        Frames replaced by a newer frame of their stream before the other streams caught up.
+        """
+class BackendInfo:
+    """
+    A device backend and whether this build has it.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def available(self) -> bool:
+        ...
+    @property
+    def detail(self) -> str:
+        ...
+    @property
+    def scheme(self) -> str:
+        ...
+class Device:
+    """
+    An open camera. Use as a context manager; iterate for frame sets.
+    """
+    def __enter__(self) -> typing.Any:
+        ...
+    def __exit__(self, exc_type: typing.Any, exc: typing.Any, traceback: typing.Any) -> None:
+        ...
+    def __iter__(self) -> typing.Any:
+        ...
+    def __next__(self) -> FrameSet:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def close(self) -> None:
+        ...
+    def controls(self) -> list[ControlInfo]:
+        ...
+    def get_control(self, name: str) -> float:
+        ...
+    def intrinsics(self, stream: str) -> CameraModel:
+        """
+        The stream's CameraModel in its active (or default) mode: the device's calibration if it has one, else a pinhole from the sensor's fields of view.
+        """
+    def read(self, timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> typing.Any:
+        """
+        The next frame set (waits without the GIL). Raises DeviceError after `timeout` seconds or if the device failed; returns None at the end of a recording that does not loop.
+        """
+    def set_control(self, name: str, value: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def start(self, streams: typing.Any = None, *, modes: typing.Any = None, registration: bool = False, sync: bool = False, mirror: bool = False, latest: bool = False, queue_size: typing.SupportsInt | typing.SupportsIndex = 16) -> None:
+        """
+        Starts streaming. streams: names (default: every stream of the device); modes: {name: VideoMode | (width, height[, fps[, format]]) | dict}; registration: depth warped to colour; sync: hardware frame sync; mirror: flip left-right; latest: read() returns the newest set and discards older ones; queue_size: sets kept in queue mode before the oldest is dropped (counted in stats).
+        """
+    def start_recording(self, path: str) -> None:
+        """
+        Native recording of the started streams (OpenNI2: an .oni file).
+        """
+    def stop(self) -> None:
+        ...
+    def stop_recording(self) -> None:
+        ...
+    @property
+    def active_modes(self) -> dict[str, VideoMode]:
+        ...
+    @property
+    def info(self) -> DeviceInfo:
+        ...
+    @property
+    def is_streaming(self) -> bool:
+        ...
+    @property
+    def stats(self) -> DeviceStats:
+        ...
+    @property
+    def streams(self) -> dict[str, StreamInfo]:
+        """
+        {'depth': StreamInfo, ...}: each stream with its modes.
+        """
+    @property
+    def uri(self) -> str:
+        ...
+class DirectoryRecorder:
+    """
+    Writes frame sets as 16-bit / RGB PNGs plus frames.csv (the portable format).
+    """
+    def __enter__(self) -> typing.Any:
+        ...
+    def __exit__(self, exc_type: typing.Any, exc: typing.Any, traceback: typing.Any) -> None:
+        ...
+    def __init__(self, directory: str, overwrite: bool = False, max_pending: typing.SupportsInt | typing.SupportsIndex = 64) -> None:
+        ...
+    def close(self) -> None:
+        ...
+    def set_intrinsics(self, stream: str, camera: CameraModel) -> None:
+        ...
+    def write(self, frames: FrameSet) -> None:
+        """
+        Queues a frame set; PNG encoding runs on a background thread (no pixel copy).
+        """
+    @property
+    def directory(self) -> str:
+        ...
+    @property
+    def sets_written(self) -> int:
+        ...
+def _list_devices() -> list[DeviceInfo]:
+    """
+    Every device of every compiled backend that is present now.
+    """
+def _open_device(uri: str, options: collections.abc.Mapping[str, str]) -> Device:
+    """
+    OpenDevice with string options (stereorig.open converts them).
+    """
 def calibrate_camera(object_points: typing.Any, image_points: typing.Any, image_size: typing.Any, model: str = 'plumb_bob', fix_principal_point: bool = False, fix_aspect_ratio: bool = False, zero_tangent_dist: bool = False, num_radial: typing.SupportsInt | typing.SupportsIndex = -1, fixed: collections.abc.Sequence[str] = [], initial: CameraModel | None = None, loss: str = '', loss_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, reject_outliers: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200) -> CameraCalibrationResult:
     """
     Raw calibration (points are copied into C++); stereorig.calibrate_camera is the documented entry point.
@@ -657,6 +959,10 @@ def detect_calibration_format(path: str) -> str:
     ...
 def detect_many(images: typing.Any, target: Target, refine: bool = True, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[Detection]:
     ...
+def device_backends() -> list[BackendInfo]:
+    """
+    The device backends this build knows and whether each is available.
+    """
 def epilines(points: typing.Any, which_image: typing.SupportsInt | typing.SupportsIndex, F: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def essential_from_fundamental(F: typing.Any, K_left: typing.Any, K_right: typing.Any) -> numpy.typing.NDArray[numpy.float64]:

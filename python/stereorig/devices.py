@@ -15,7 +15,7 @@ naming the URI; the device can be closed and opened again.
 """
 from __future__ import annotations
 
-from typing import List, Union
+from typing import Dict, List, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -53,7 +53,15 @@ def open(uri: str, **options: OptionValue) -> Device:  # noqa: A001 - stereorig.
     Unknown options raise ValueError; a missing device raises DeviceError."""
     if not isinstance(uri, str):
         raise TypeError(f"uri: expected a str such as 'openni2://', got {type(uri).__name__}")
-    return _open_device(uri, **options)
+    text: Dict[str, str] = {}
+    for name, value in options.items():
+        if isinstance(value, bool):
+            text[name] = "1" if value else "0"
+        elif isinstance(value, (int, float, str)):
+            text[name] = str(value)
+        else:
+            raise TypeError(f"{name}: device options must be bool, int, float or str, got {type(value).__name__}")
+    return _open_device(uri, text)
 
 
 def colorize_depth(depth: npt.ArrayLike) -> npt.NDArray[np.uint8]:
