@@ -16,3 +16,5 @@ target_include_directories(stereorig PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 
 add_subdirectory(openni2)
 add_subdirectory(freenect)
+add_subdirectory(v4l2)
+add_subdirectory(playback)

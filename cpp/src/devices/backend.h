@@ -26,5 +26,11 @@ Backend MakeOpenni2Backend();
 #ifdef STEREORIG_HAVE_FREENECT
 Backend MakeFreenectBackend();
 #endif
+#ifdef STEREORIG_HAVE_V4L2
+Backend MakeV4l2Backend();
+#endif
+#ifdef STEREORIG_HAVE_PLAYBACK
+Backend MakePlaybackBackend();
+#endif
 
 }  // namespace stereorig::devices

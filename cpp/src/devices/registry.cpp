@@ -14,7 +14,10 @@ struct KnownBackend {
   const char* scheme;
   const char* package;
 };
-constexpr KnownBackend kKnown[] = {{"openni2", "libopenni2-dev"}, {"freenect", "libfreenect-dev"}};
+constexpr KnownBackend kKnown[] = {{"openni2", "libopenni2-dev"},
+                                   {"freenect", "libfreenect-dev"},
+                                   {"v4l2", "a Linux build (linux/videodev2.h)"},
+                                   {"playback", "the playback sources"}};
 
 const std::vector<Backend>& CompiledBackends() {
   static const std::vector<Backend> backends = [] {
@@ -24,6 +27,12 @@ const std::vector<Backend>& CompiledBackends() {
 #endif
 #ifdef STEREORIG_HAVE_FREENECT
     b.push_back(devices::MakeFreenectBackend());
+#endif
+#ifdef STEREORIG_HAVE_V4L2
+    b.push_back(devices::MakeV4l2Backend());
+#endif
+#ifdef STEREORIG_HAVE_PLAYBACK
+    b.push_back(devices::MakePlaybackBackend());
 #endif
     return b;
   }();

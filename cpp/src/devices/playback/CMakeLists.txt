@@ -1,0 +1,1 @@
+# Playback of the portable recording format: filled in by its owner.
