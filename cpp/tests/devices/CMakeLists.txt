@@ -2,6 +2,8 @@
 stereorig_add_test(test_device_core)
 # The core tests include internal headers (devices/...).
 target_include_directories(test_device_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+stereorig_add_test(test_playback)
+target_include_directories(test_playback PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 
 # libfreenect backend: replayed by fakenect (a drop-in libfreenect.so.0.5 picked by LD_LIBRARY_PATH) from dump
 # folders the tests write. Every test runs in its own process: fakenect plays one dump per process.

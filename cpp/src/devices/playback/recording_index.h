@@ -1,0 +1,34 @@
+#pragma once
+// The table of contents of a portable recording: DIR/frames.csv parsed and checked, grouped by frame set.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stereorig/devices/device.h"
+
+namespace stereorig::devices {
+
+struct RecordedFrame {
+  StreamType stream = StreamType::kDepth;
+  std::int64_t index = 0;
+  double timestamp = 0;
+  double host_time = 0;
+  std::string file;  // absolute path
+};
+
+struct RecordedSet {
+  std::int64_t number = 0;
+  std::vector<RecordedFrame> frames;
+};
+
+struct RecordingIndex {
+  std::string directory;
+  std::vector<StreamType> streams;  // in order of first appearance
+  std::vector<RecordedSet> sets;
+};
+
+// Throws DeviceError naming the file and line for a missing directory, a missing or malformed frames.csv, or a
+// frame file that does not exist.
+RecordingIndex ReadRecordingIndex(const std::string& directory);
+
+}  // namespace stereorig::devices
