@@ -8,7 +8,7 @@ JOBS ?= 2
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 export CCACHE_DIR ?= $(CURDIR)/build/ccache
 
-.PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan test-hardware demo bench clean
+.PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan test-hardware test-v4l2 demo bench clean
 
 deps:
 	./scripts/install-deps.sh
@@ -28,7 +28,7 @@ build: venv
 	$(VPY) -m pip install -q --no-build-isolation --no-deps \
 	  -C build-dir=$(BUILD) -C cmake.define.STEREORIG_BUILD_TESTS=ON .
 
-test: build test-cpp test-python test-examples test-stubs test-asan
+test: build test-cpp test-python test-examples test-stubs test-asan test-v4l2
 	@echo "make test: all suites passed"
 
 test-cpp: build
@@ -40,6 +40,12 @@ test-python: build
 # A C++ app built against the installed package (find_package(stereorig CONFIG)), then run.
 test-examples: build
 	$(VPY) scripts/build_cpp_example.py
+
+# V4L2 against a real kernel driver: Debian's kernel with vivid under qemu (TCG), the host root shared
+# read-only; runs tests/v4l2_vm_smoke.py and tests/test_v4l2.py inside with the installed package.
+# Kernel and initramfs are cached in build/v4l2-vm/. See scripts/v4l2_vm/README.md.
+test-v4l2: build
+	scripts/v4l2_vm/run --python $(VPY)
 
 # Real cameras (Xtion / PrimeSense / Kinect v1) plugged into this machine; fails when none is present.
 test-hardware: build

@@ -173,6 +173,7 @@ void init_devices(py::module_& m) {
       .def_readonly("host_time", &Frame::host_time,
                     "Host monotonic clock (time.monotonic()) in seconds when the frame arrived.")
       .def_readonly("index", &Frame::index, "The driver's frame number.")
+      .def_readonly("sensor", &Frame::sensor, "Which camera of a multi-camera device (stereo rig: 0 left, 1 right).")
       .def_property_readonly("depth_scale",
                              [](const Frame& f) -> py::object {
                                if (f.format == PixelFormat::kDepth1mm) return py::float_(0.001);
@@ -201,6 +202,23 @@ void init_devices(py::module_& m) {
         const Frame* f = s.Find(StreamType::kIr);
         return f ? py::cast(*f) : py::none();
       })
+      .def_property_readonly(
+          "left",
+          [](const FrameSet& s) -> py::object {
+            for (const Frame& f : s.frames)
+              if (f.sensor == 0 && f.stream != StreamType::kDepth) return py::cast(f);
+            return py::none();
+          },
+          "Stereo rig: the left camera's image (colour, else IR); None for other devices' sets without one.")
+      .def_property_readonly(
+          "right",
+          [](const FrameSet& s) -> py::object {
+            for (const Frame& f : s.frames)
+              if (f.sensor == 1 && f.stream != StreamType::kDepth) return py::cast(f);
+            return py::none();
+          },
+          "Stereo rig: the right camera's image (colour, else IR); None unless the set comes from a rig.")
+      .def_readonly("skew", &FrameSet::skew, "Stereo rig: right minus left timestamp of the pair, seconds.")
       .def("__getitem__",
            [](const FrameSet& s, const std::string& name) {
              const Frame* f = s.Find(StreamFromName(name));

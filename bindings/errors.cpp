@@ -40,6 +40,10 @@ void init_errors(py::module_& m) {
       MakeException(m, "DeviceError", "A device or I/O fault: missing, unplugged, timeout, unwritable path.",
                     py::make_tuple(py::handle(PyExc_OSError), py::handle(error))).release().ptr();
 
+  static PyObject* device_timeout =
+      MakeException(m, "DeviceTimeout", "No frame arrived in time (a DeviceError and a TimeoutError).",
+                    py::make_tuple(py::handle(device_error), py::handle(PyExc_TimeoutError))).release().ptr();
+
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -49,6 +53,8 @@ void init_errors(py::module_& m) {
       PyErr_SetString(calibration_error, e.what());
     } catch (const InvalidArgument& e) {
       PyErr_SetString(invalid, e.what());
+    } catch (const DeviceTimeout& e) {
+      PyErr_SetString(device_timeout, e.what());
     } catch (const DeviceError& e) {
       PyErr_SetString(device_error, e.what());
     } catch (const Error& e) {

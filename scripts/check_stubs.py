@@ -30,6 +30,7 @@ EXCEPTIONS = {
     "FormatError": "InvalidArgumentError",
     "CalibrationError": "InvalidArgumentError",
     "DeviceError": "OSError, Error",
+    "DeviceTimeout": "DeviceError, TimeoutError",
 }
 
 

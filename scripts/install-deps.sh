@@ -10,6 +10,9 @@ packages=(
   libopencv-contrib-dev  # aruco (ChArUco targets)
   libhwy-dev  # Google Highway: portable SIMD with run-time dispatch (SGM kernels)
   opencv-doc  # real test data: OpenCV's chessboards and Middlebury Aloe
+  qemu-system-x86  # `make test-v4l2`: boots Debian's kernel with the vivid V4L2 test driver (TCG, no KVM needed)
+  busybox-static  # `make test-v4l2`: the VM's initramfs userland (init, insmod, mount, chroot)
+  kmod  # `make test-v4l2`: depmod -b, to order vivid's dependent modules from modules.dep
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -45,4 +45,4 @@ def camera(request: pytest.FixtureRequest) -> stereorig.CameraModel:
 
 
 # tests/hardware needs a real camera: `make test-hardware` runs it; `make test` does not collect it.
-collect_ignore = ["hardware"]
+collect_ignore = ["hardware", "test_v4l2.py"]

@@ -1,5 +1,6 @@
 """Cameras through one API, whatever the backend: ``openni2://`` (Xtion, PrimeSense, Carmine, ``.oni`` files),
-``freenect://`` (Kinect v1), with more to come (V4L2 webcams, recordings).
+``freenect://`` (Kinect v1), ``playback:///DIR`` (recordings in the portable PNG + frames.csv format that
+``stereorig record`` and :class:`DirectoryRecorder` write) and ``stereo://`` (two devices paired by timestamp).
 
     with stereorig.open("openni2://") as cam:
         cam.start(["depth", "color"], registration=True)
@@ -49,7 +50,9 @@ def list_devices() -> List[DeviceInfo]:
 def open(uri: str, **options: OptionValue) -> Device:  # noqa: A001 - stereorig.open, like gzip.open
     """Opens a device by URI: ``openni2://`` (the first device), ``openni2://<device uri>``,
     ``openni2:///path/file.oni`` (options ``speed=1.0`` real time, ``0`` as fast as possible; ``loop=True``),
-    ``freenect://0``. Options may also be given in the URI's query (``?speed=0&loop=1``); keyword arguments win.
+    ``freenect://0``, ``playback:///path/DIR`` (``speed``, ``loop``), ``stereo://`` with ``left=URI, right=URI``
+    (``tolerance`` seconds, ``clock="device"|"host"``, ``calibration=FILE`` for rectified pairs; a pair's frames
+    are ``frames.left`` / ``frames.right``, their offset ``frames.skew``). Options may also be given in the URI's query (``?speed=0&loop=1``); keyword arguments win.
     Unknown options raise ValueError; a missing device raises DeviceError."""
     if not isinstance(uri, str):
         raise TypeError(f"uri: expected a str such as 'openni2://', got {type(uri).__name__}")

@@ -32,5 +32,8 @@ Backend MakeV4l2Backend();
 #ifdef STEREORIG_HAVE_PLAYBACK
 Backend MakePlaybackBackend();
 #endif
+#ifdef STEREORIG_HAVE_RIG
+Backend MakeStereoRigBackend();
+#endif
 
 }  // namespace stereorig::devices

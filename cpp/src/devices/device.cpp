@@ -123,6 +123,12 @@ const Frame* FrameSet::Find(StreamType type) const {
   return nullptr;
 }
 
+const Frame* FrameSet::Find(StreamType type, int sensor) const {
+  for (const Frame& f : frames)
+    if (f.stream == type && f.sensor == sensor) return &f;
+  return nullptr;
+}
+
 double Device::GetControl(const std::string& name) const {
   throw InvalidArgument("control: '" + name + "' is not a control of " + Info().uri + " (it has none)");
 }

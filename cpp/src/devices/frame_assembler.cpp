@@ -47,6 +47,23 @@ void FrameAssembler::Push(Frame frame) {
   ready_.notify_all();
 }
 
+void FrameAssembler::PushSet(FrameSet set) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!running_ || !failure_.empty()) return;
+    set.index = stats_.frame_sets++;
+    if (latest_) {
+      stats_.skipped += static_cast<std::int64_t>(queue_.size());
+      queue_.clear();
+    } else if (queue_.size() >= queue_size_) {
+      queue_.pop_front();
+      ++stats_.dropped;
+    }
+    queue_.push_back(std::move(set));
+  }
+  ready_.notify_all();
+}
+
 void FrameAssembler::Fail(const std::string& reason) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -82,7 +99,7 @@ std::optional<FrameSet> FrameAssembler::Pop(double timeout_s) {
   if (!ready_.wait_until(lock, deadline, done)) {
     char msg[96];
     std::snprintf(msg, sizeof msg, ": timeout after %g s waiting for a frame set", timeout_s);
-    throw DeviceError(uri_ + msg);
+    throw DeviceTimeout(uri_ + msg);
   }
   if (!queue_.empty()) {
     FrameSet set = std::move(queue_.front());

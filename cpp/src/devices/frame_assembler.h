@@ -25,11 +25,13 @@ class FrameAssembler {
   void Reset(const std::vector<StreamType>& streams, bool latest, std::size_t queue_size);
   // From any thread. Frames of streams not started are ignored.
   void Push(Frame frame);
+  // A set assembled elsewhere (a stereo rig's pair); it gets the next set index.
+  void PushSet(FrameSet set);
   // The device failed (unplugged, driver error): waiting and later Pops throw DeviceError(reason).
   void Fail(const std::string& reason);
   // End of a recording: once the queue is empty, Pop returns nullopt.
   void Finish();
-  // Wakes a waiting Pop after Stop: it throws DeviceError("... not streaming").
+  // Wakes a waiting Pop after Stop: it throws DeviceError("... not streaming"). A timeout throws DeviceTimeout.
   void Stop();
 
   std::optional<FrameSet> Pop(double timeout_s);

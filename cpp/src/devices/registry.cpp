@@ -17,7 +17,8 @@ struct KnownBackend {
 constexpr KnownBackend kKnown[] = {{"openni2", "libopenni2-dev"},
                                    {"freenect", "libfreenect-dev"},
                                    {"v4l2", "a Linux build (linux/videodev2.h)"},
-                                   {"playback", "the playback sources"}};
+                                   {"playback", "the playback sources"},
+                                   {"stereo", "the stereo rig sources"}};
 
 const std::vector<Backend>& CompiledBackends() {
   static const std::vector<Backend> backends = [] {
@@ -33,6 +34,9 @@ const std::vector<Backend>& CompiledBackends() {
 #endif
 #ifdef STEREORIG_HAVE_PLAYBACK
     b.push_back(devices::MakePlaybackBackend());
+#endif
+#ifdef STEREORIG_HAVE_RIG
+    b.push_back(devices::MakeStereoRigBackend());
 #endif
     return b;
   }();

@@ -4,6 +4,8 @@ stereorig_add_test(test_device_core)
 target_include_directories(test_device_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 stereorig_add_test(test_playback)
 target_include_directories(test_playback PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+stereorig_add_test(test_stereo_rig)
+target_include_directories(test_stereo_rig PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 
 # libfreenect backend: replayed by fakenect (a drop-in libfreenect.so.0.5 picked by LD_LIBRARY_PATH) from dump
 # folders the tests write. Every test runs in its own process: fakenect plays one dump per process.
@@ -37,4 +39,12 @@ if(_stereorig_openni2_tree)
   add_executable(test_openni2_real test_openni2_real.cpp)
   target_link_libraries(test_openni2_real PRIVATE stereorig GTest::gtest_main)
   gtest_discover_tests(test_openni2_real DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+endif()
+
+# V4L2 backend: the decoders and parsers run anywhere; streaming is tested against the kernel's vivid driver in
+# a VM (tests/test_v4l2.py, scripts/v4l2_vm).
+get_property(_stereorig_v4l2_backend GLOBAL PROPERTY STEREORIG_V4L2_BACKEND)
+if(_stereorig_v4l2_backend)
+  stereorig_add_test(test_v4l2_decode)
+  target_include_directories(test_v4l2_decode PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 endif()

@@ -36,6 +36,12 @@ class DeviceError : public Error {
   using Error::Error;
 };
 
+// No frame arrived in time (Python: stereorig.DeviceError); a subclass so that loops can tell it apart.
+class DeviceTimeout : public DeviceError {
+ public:
+  using DeviceError::DeviceError;
+};
+
 // Throws InvalidArgument("<argument>: <expected>") when `ok` is false. Keeps checks one line long.
 void Require(bool ok, const char* argument, const std::string& expected);
 

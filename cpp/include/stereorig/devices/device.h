@@ -95,6 +95,7 @@ struct Frame {
   double timestamp = 0;                     // device clock, seconds (recordings: the recorded device clock)
   double host_time = 0;                     // host CLOCK_MONOTONIC, seconds, when the frame reached stereorig
   std::int64_t index = -1;                  // the driver's frame number
+  int sensor = 0;                           // which camera of a multi-camera device (stereo rig: 0 left, 1 right)
   // A header over the pixels (no copy): CV_16UC1, CV_8UC3, CV_8UC1 or CV_8UC2 (4:2:2).
   cv::Mat Mat() const;
 };
@@ -103,7 +104,9 @@ struct Frame {
 struct FrameSet {
   std::vector<Frame> frames;
   std::int64_t index = -1;  // counts frame sets from 0 since Start; a gap means sets were dropped
+  double skew = 0;          // stereo rig: right minus left timestamp of the pair, seconds (0 otherwise)
   const Frame* Find(StreamType type) const;
+  const Frame* Find(StreamType type, int sensor) const;
 };
 
 // What Start asks for. Empty `streams` starts depth and colour where the device has them (IR only on request:
