@@ -4,8 +4,13 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <thread>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "stereorig/core/error.h"
 
@@ -175,8 +180,74 @@ float RefineSubpixel(const cv::Mat& grey_left, const cv::Mat& grey_right, int x,
   return static_cast<float>(-24.0 * static_cast<double>(num) / static_cast<double>(den));
 }
 
+namespace {
+
+// One row of the sub-pixel window, padded for 8-lane loads: grey values and 24 x the mean five-point gradient
+// at every x, neighbours clamped to the row (equal to RefineSubpixel's unclamped differences wherever
+// x - 2 >= 0 and x + 2 < width, which is all RefineInside reads).
+void WindowRow(const uint8_t* p, int w, int16_t* grey, int16_t* grad) {
+  auto at = [&](int u) { return static_cast<int>(p[std::clamp(u, 0, w - 1)]); };
+  for (int x = 0; x < w; ++x) grey[x] = p[x];
+  for (int x = 0; x < std::min(w, 2); ++x) grad[x] = static_cast<int16_t>(8 * (at(x + 1) - at(x - 1)) - (at(x + 2) - at(x - 2)));
+  for (int x = 2; x < w - 2; ++x) grad[x] = static_cast<int16_t>(8 * (p[x + 1] - p[x - 1]) - (p[x + 2] - p[x - 2]));
+  for (int x = std::max(2, w - 2); x < w; ++x)
+    grad[x] = static_cast<int16_t>(8 * (at(x + 1) - at(x - 1)) - (at(x + 2) - at(x - 2)));
+  for (int x = w; x < w + 8; ++x) grey[x] = grad[x] = 0;
+}
+
+constexpr int kWindowRows = 2 * kSubpixelRows + 1;
+
+// The sub-pixel step of RefineSubpixel for a pixel whose window lies inside both images, from the padded rows
+// of WindowRow: the same integer sums (no overflow in 32 bits: |e| <= 255, |g| <= 4590, 15 terms), so the
+// same result.
+float RefineInside(const int16_t* const* l, const int16_t* const* r, const int16_t* const* gl,
+                   const int16_t* const* gr, int x, int disparity) {
+  static_assert(kSubpixelRadius == 2, "the SSE2 path loads 8 lanes for the 5 columns");
+  const int x0 = x - kSubpixelRadius, xr0 = x - disparity - kSubpixelRadius;
+  int num, den;
+#if defined(__SSE2__)
+  const __m128i five = _mm_setr_epi16(-1, -1, -1, -1, -1, 0, 0, 0);
+  __m128i eg = _mm_setzero_si128(), gg = _mm_setzero_si128();
+  for (int k = 0; k < kWindowRows; ++k) {
+    auto load = [](const int16_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+    const __m128i g = _mm_and_si128(_mm_add_epi16(load(gl[k] + x0), load(gr[k] + xr0)), five);
+    const __m128i e = _mm_sub_epi16(load(l[k] + x0), load(r[k] + xr0));
+    eg = _mm_add_epi32(eg, _mm_madd_epi16(e, g));
+    gg = _mm_add_epi32(gg, _mm_madd_epi16(g, g));
+  }
+  auto total = [](__m128i v) {
+    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
+    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)));
+    return _mm_cvtsi128_si32(v);
+  };
+  num = total(eg);
+  den = total(gg);
+#else
+  num = den = 0;
+  for (int k = 0; k < kWindowRows; ++k)
+    for (int i = 0; i < 2 * kSubpixelRadius + 1; ++i) {
+      const int g = gl[k][x0 + i] + gr[k][xr0 + i];
+      num += (l[k][x0 + i] - r[k][xr0 + i]) * g;
+      den += g * g;
+    }
+#endif
+  if (den == 0) return kNoRefinement;
+  return static_cast<float>(-24.0 * static_cast<double>(num) / static_cast<double>(den));
+}
+
+}  // namespace
+
 void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width, int y, const cv::Mat& grey_left,
                  const cv::Mat& grey_right, const StereoMatchOptions& o, float* disparity, float* confidence) {
+  // Gradient rows of the sub-pixel window (rows y - 1 .. y + 1, clamped), made on first use in this row.
+  constexpr int kRows = kWindowRows;
+  const int16_t* lrow[kRows];
+  const int16_t* rrow[kRows];
+  const int16_t* glrow[kRows];
+  const int16_t* grrow[kRows];
+  thread_local std::vector<int16_t> window;
+  bool have_grad = false;
+  const int h = grey_left.rows, r = kSubpixelRadius;
   for (int x = 0; x < width; ++x) {
     const sgm::WtaPixel& p = wta[x];
     disparity[x] = kNaN;
@@ -191,7 +262,27 @@ void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width,
     const int whole = o.min_disparity + p.best;
     float d = static_cast<float>(whole);
     if (o.subpixel && p.before != sgm::kInf && p.after != sgm::kInf) {
-      const float delta = RefineSubpixel(grey_left, grey_right, x, y, whole);
+      float delta;
+      if (x - r - 2 >= 0 && x + r + 2 < width && x - whole - r - 2 >= 0 && x - whole + r + 2 < width) {
+        if (!have_grad) {
+          const size_t stride = static_cast<size_t>(width) + 8;
+          window.resize(4 * kRows * stride);
+          for (int k = 0; k < kRows; ++k) {
+            const int v = std::clamp(y + k - kSubpixelRows, 0, h - 1);
+            int16_t* row = window.data() + 4 * k * stride;
+            WindowRow(grey_left.ptr<uint8_t>(v), width, row, row + stride);
+            WindowRow(grey_right.ptr<uint8_t>(v), width, row + 2 * stride, row + 3 * stride);
+            lrow[k] = row;
+            glrow[k] = row + stride;
+            rrow[k] = row + 2 * stride;
+            grrow[k] = row + 3 * stride;
+          }
+          have_grad = true;
+        }
+        delta = RefineInside(lrow, rrow, glrow, grrow, x, whole);
+      } else {
+        delta = RefineSubpixel(grey_left, grey_right, x, y, whole);
+      }
       if (std::abs(delta) <= 1.f) {
         d += delta;
       } else {
@@ -207,39 +298,97 @@ void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width,
   }
 }
 
-void FilterSpeckles(cv::Mat* disparity, int size, double range) {
-  if (size <= 0) return;
-  const int w = disparity->cols, h = disparity->rows;
-  std::vector<int> label(static_cast<size_t>(w) * h, 0);
-  std::vector<int> stack, region;
-  float* d = disparity->ptr<float>(0);  // continuous: created by the matcher
-  int next = 0;
-  for (int start = 0; start < w * h; ++start) {
-    if (label[start] || std::isnan(d[start])) continue;
-    label[start] = ++next;
-    region.clear();
-    stack.assign(1, start);
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      region.push_back(i);
-      const int x = i % w, y = i / w;
-      const int nb[4] = {x > 0 ? i - 1 : -1, x + 1 < w ? i + 1 : -1, y > 0 ? i - w : -1, y + 1 < h ? i + w : -1};
-      for (int j : nb) {
-        if (j < 0 || label[j] || std::isnan(d[j]) || std::abs(d[j] - d[i]) > range) continue;
-        label[j] = next;
-        stack.push_back(j);
-      }
-    }
-    if (static_cast<int>(region.size()) < size)
-      for (int i : region) d[i] = kNaN;
+namespace {
+
+int FindRoot(std::vector<int>& parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];  // path halving
+    i = parent[i];
   }
+  return i;
 }
 
-void FillFromBackground(cv::Mat* disparity) {
+}  // namespace
+
+void FilterSpeckles(cv::Mat* disparity, int size, double range, int threads) {
+  if (size <= 0) return;
+  // Connected components by runs: each row splits into runs of valid pixels whose horizontal neighbours are
+  // within `range`; runs join (union-find, parents always older ids) where vertical neighbours are. Bands of
+  // rows are labelled in parallel and then joined across their boundaries: the same regions as a flood fill.
+  const int w = disparity->cols, h = disparity->rows;
+  float* d = disparity->ptr<float>(0);  // continuous: created by the matcher
+  std::unique_ptr<int[]> run(new int[static_cast<size_t>(w) * h]);  // run id per pixel, -1 where NaN
+  auto joined = [&](size_t i, size_t j) { return !(std::abs(d[j] - d[i]) > range); };
+  const int bands = std::max(1, std::min(threads, h / 32));
+  auto band_rows = [&](int b, int* y0, int* y1) {
+    *y0 = static_cast<int>(static_cast<long>(h) * b / bands);
+    *y1 = static_cast<int>(static_cast<long>(h) * (b + 1) / bands);
+  };
+  std::vector<std::vector<int>> band_parent(bands);
+  ParallelFor(bands, threads, [&](int b) {
+    int y0, y1;
+    band_rows(b, &y0, &y1);
+    std::vector<int>& parent = band_parent[b];
+    parent.reserve(static_cast<size_t>(y1 - y0) * 16);
+    for (int y = y0; y < y1; ++y) {
+      const size_t row = static_cast<size_t>(y) * w;
+      int cur = -1;
+      for (int x = 0; x < w; ++x) {
+        const size_t i = row + x;
+        if (std::isnan(d[i])) {
+          run[i] = cur = -1;
+          continue;
+        }
+        if (cur < 0 || !joined(i - 1, i)) {
+          cur = static_cast<int>(parent.size());
+          parent.push_back(cur);
+        }
+        run[i] = cur;
+        if (y > y0 && run[i - w] >= 0 && joined(i - w, i)) {
+          const int ra = FindRoot(parent, run[i - w]), rb = FindRoot(parent, cur);
+          if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+        }
+      }
+    }
+  });
+  // One id space: band b's ids follow band b - 1's.
+  std::vector<int> base(bands + 1, 0);
+  for (int b = 0; b < bands; ++b) base[b + 1] = base[b] + static_cast<int>(band_parent[b].size());
+  std::vector<int> parent(base[bands]);
+  for (int b = 0; b < bands; ++b)
+    for (size_t r = 0; r < band_parent[b].size(); ++r) parent[base[b] + r] = band_parent[b][r] + base[b];
+  for (int b = 1; b < bands; ++b) {
+    int y0, y1;
+    band_rows(b, &y0, &y1);
+    const size_t row = static_cast<size_t>(y0) * w;
+    for (int x = 0; x < w; ++x) {
+      const size_t i = row + x;
+      if (run[i] < 0 || run[i - w] < 0 || !joined(i - w, i)) continue;
+      const int ra = FindRoot(parent, run[i - w] + base[b - 1]), rb = FindRoot(parent, run[i] + base[b]);
+      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    }
+  }
+  // Region sizes at the final roots (parents point at older ids, so one ascending sweep flattens them).
+  for (size_t r = 0; r < parent.size(); ++r) parent[r] = parent[parent[r]];
+  std::vector<int> total(parent.size(), 0);
+  for (int b = 0; b < bands; ++b) {
+    int y0, y1;
+    band_rows(b, &y0, &y1);
+    for (size_t i = static_cast<size_t>(y0) * w; i < static_cast<size_t>(y1) * w; ++i)
+      if (run[i] >= 0) ++total[parent[run[i] + base[b]]];
+  }
+  ParallelFor(bands, threads, [&](int b) {
+    int y0, y1;
+    band_rows(b, &y0, &y1);
+    for (size_t i = static_cast<size_t>(y0) * w; i < static_cast<size_t>(y1) * w; ++i)
+      if (run[i] >= 0 && total[parent[run[i] + base[b]]] < size) d[i] = kNaN;
+  });
+}
+
+void FillFromBackground(cv::Mat* disparity, int threads) {
   const int w = disparity->cols, h = disparity->rows;
   std::vector<char> row_has(h, 0);
-  for (int y = 0; y < h; ++y) {
+  auto fill_row = [&](int y) {
     float* d = disparity->ptr<float>(y);
     int x = 0;
     while (x < w) {
@@ -255,7 +404,12 @@ void FillFromBackground(cv::Mat* disparity) {
       if (!std::isnan(v)) std::fill(d + x, d + end, v);
       x = end;
     }
-  }
+  };
+  const int chunks = std::max(1, std::min(threads, h / 32));
+  ParallelFor(chunks, threads, [&](int c) {
+    const int y1 = static_cast<int>(static_cast<long>(h) * (c + 1) / chunks);
+    for (int y = static_cast<int>(static_cast<long>(h) * c / chunks); y < y1; ++y) fill_row(y);
+  });
   // Rows without any value: copy the nearest row that has one (the upper one on ties).
   int last = -1;
   std::vector<int> nearest(h, -1);
@@ -274,7 +428,8 @@ void FillFromBackground(cv::Mat* disparity) {
 }
 
 StereoResult FinishResult(cv::Mat disparity, cv::Mat confidence, int outputs, const StereoMatchOptions& o) {
-  FilterSpeckles(&disparity, o.speckle_size, o.speckle_range);
+  const int threads = ThreadCount(o.num_threads);
+  FilterSpeckles(&disparity, o.speckle_size, o.speckle_range, threads);
   StereoResult r;
   if (outputs & kStereoConfidence) {
     for (int y = 0; y < disparity.rows; ++y) {
@@ -285,7 +440,7 @@ StereoResult FinishResult(cv::Mat disparity, cv::Mat confidence, int outputs, co
     }
     r.confidence = confidence;
   }
-  if (o.fill) FillFromBackground(&disparity);
+  if (o.fill) FillFromBackground(&disparity, threads);
   if (outputs & kStereoFixed16) {
     r.fixed16.create(disparity.size(), CV_16SC1);
     const int invalid = 16 * (o.min_disparity - 1);

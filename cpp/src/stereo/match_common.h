@@ -41,11 +41,12 @@ void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width,
 // Speckle filter, hole filling and the optional outputs, from the row results.
 StereoResult FinishResult(cv::Mat disparity, cv::Mat confidence, int outputs, const StereoMatchOptions& o);
 
-// Regions (4-connected, neighbours within `range`) smaller than `size` pixels become NaN.
-void FilterSpeckles(cv::Mat* disparity, int size, double range);
+// Regions (4-connected, neighbours within `range`) smaller than `size` pixels become NaN. Same result for
+// any thread count.
+void FilterSpeckles(cv::Mat* disparity, int size, double range, int threads = 1);
 // Every NaN pixel gets the smaller (background) of the nearest valid values to its left and right in its row;
 // rows with no valid pixel then take the nearest filled row.
-void FillFromBackground(cv::Mat* disparity);
+void FillFromBackground(cv::Mat* disparity, int threads = 1);
 
 inline int RoundUp(int v, int m) { return (v + m - 1) / m * m; }
 // The first 64-byte aligned address at or after p (buffers are allocated 64 bytes longer).

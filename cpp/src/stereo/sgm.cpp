@@ -25,15 +25,16 @@ template <typename T>
 using Buffer = std::vector<T>;
 
 // Uninitialised storage that only grows: no page faults or clearing of large buffers on every frame.
+// 64-byte aligned, so rows whose size is a multiple of 64 bytes start on cache lines.
 template <typename T>
 class RawBuffer {
  public:
   T* Get(size_t n) {
     if (n > size_) {
-      data_.reset(new T[n]);
+      data_.reset(new T[n + 64 / sizeof(T)]);
       size_ = n;
     }
-    return data_.get();
+    return stereo_detail::Align64(data_.get());
   }
 
  private:
@@ -70,11 +71,18 @@ struct Context {
   int width, height, d, dp, nplanes, plane_stride;
   uint8_t invalid_cost;
   const uint8_t* planes_left;   // nplanes planes of height x plane_stride
-  const uint8_t* planes_right;
+  // Right planes reversed (index j = width - 1 - x), zero-padded to j in [rev_jmin, rev_jmin + rev_span):
+  // row-major, the nplanes planes of a row next to each other (height x nplanes x rev_span).
+  const uint8_t* planes_right_rev;
+  int rev_jmin, rev_span;
   cv::Mat grey8_left, grey8_right;
   Buffer<uint16_t> pad_mask, p2_lut;
   const uint8_t* Plane(const uint8_t* b, int p, int y) const {
     return b + (static_cast<size_t>(p) * height + y) * plane_stride;
+  }
+  // Pointer to j = 0 of right plane p in row y, reversed.
+  const uint8_t* RevPlane(int p, int y) const {
+    return planes_right_rev + (static_cast<size_t>(y) * nplanes + p) * rev_span - rev_jmin;
   }
 };
 
@@ -102,23 +110,17 @@ class Pass {
  public:
   Pass(const Context& c, int first, int step, int paths) : c_(c), y_(first), first_(first), step_(step) {
     const int w = c.width, dp = c.dp;
-    ls_ = static_cast<size_t>(std::max(dp, 0)) + 2;
-    // Right planes reversed, indices j in [jmin, jmax).
-    jmin_ = std::min(0, c.o->min_disparity);
-    const int jmax = std::max(w, w + c.o->min_disparity + dp) + 64;
-    span_ = jmax - jmin_;
-    rrev_.assign(static_cast<size_t>(c.nplanes) * span_, 0);
+    // Row buffers of the vertical and diagonal paths (see PassRowBuffers), in uint16_t units: room for 16-bit
+    // costs and, when narrow, the same bytes hold 8-bit ones.
+    ls_ = static_cast<size_t>(std::max(dp, 0)) + sgm::kRowDataOffsetBytes / sizeof(uint16_t);
     rrev_ptr_.resize(c.nplanes);
     left_ptr_.resize(c.nplanes);
-    for (int p = 0; p < c.nplanes; ++p) rrev_ptr_[p] = rrev_.data() + static_cast<size_t>(p) * span_ - jmin_;
-    for (int k = 0; k < 2; ++k) {
-      cost_[k].resize(static_cast<size_t>(w) * dp + 64);
-      sum_[k].resize(static_cast<size_t>(w) * dp + 32);
-      h_buf_[k].assign(2 * ls_ + 32, sgm::kInf);
-    }
-    rows_.assign(6 * static_cast<size_t>(w) * ls_, sgm::kInf);
+    cost_[0].resize(static_cast<size_t>(w) * dp + 128);
+    sum_[0].resize(static_cast<size_t>(w) * dp + 64);
+    h_buf_[0].assign(2 * ls_ + 32, sgm::kInf);
+    rows_.assign(6 * static_cast<size_t>(w) * ls_ + 32, sgm::kInf);
     mins_.assign(6 * static_cast<size_t>(w), 0);
-    zeros_.assign(ls_, 0);
+    zeros_.assign(static_cast<size_t>(std::max(dp, 0)) + 2, 0);
     tscratch_.resize(3 * static_cast<size_t>(dp) + 32);
     rscratch_.resize(static_cast<size_t>(w) + dp);
     wta_.resize(w);
@@ -135,8 +137,9 @@ class Pass {
     a_.zeros = a_.narrow ? static_cast<const void*>(reinterpret_cast<const uint8_t*>(zeros_.data()) + 1)
                          : static_cast<const void*>(zeros_.data() + 1);
     for (int r = 0; r < 3; ++r) {
-      a_.rows[r].prev_l = rows_.data() + (2 * r) * w * ls_;
-      a_.rows[r].cur_l = rows_.data() + (2 * r + 1) * w * ls_;
+      uint16_t* rows = stereo_detail::Align64(rows_.data());
+      a_.rows[r].prev_l = rows + (2 * r) * w * ls_;
+      a_.rows[r].cur_l = rows + (2 * r + 1) * w * ls_;
       a_.rows[r].prev_min = mins_.data() + (2 * r) * w;
       a_.rows[r].cur_min = mins_.data() + (2 * r + 1) * w;
     }
@@ -145,60 +148,48 @@ class Pass {
   // Runs `count` rows. Rows inside [store_lo, store_hi) store their sums at volume row (y - volume_y0);
   // rows inside [decide_lo, decide_hi) are decided with the stored sums of the other pass; others warm up.
   // (Each pass computes its own matching costs: sharing them through memory measured no faster.)
-  // Rows go through the kernel two at a time (interleaved), which gives the same sums as one at a time.
   void Rows(int count, int store_lo, int store_hi, int decide_lo, int decide_hi, uint16_t* volume, int volume_y0,
             cv::Mat* disparity, cv::Mat* confidence) {
     const int w = c_.width, dp = c_.dp;
-    for (int done = 0; done < count;) {
-      const int n = count - done >= 2 ? 2 : 1;
-      sgm::PassRowArgs args[2] = {a_, a_};
-      uint16_t* rows_out[2];
-      for (int k = 0; k < n; ++k) {
-        const int y = y_ + k * step_;
-        Costs(y, cost_[k].data());
-        sgm::PassRowArgs& r = args[k];
-        r.cost = cost_[k].data();
-        r.grey = c_.grey8_left.ptr<uint8_t>(y);
-        r.first_row = y == first_;
-        r.grey_prev = r.first_row ? r.grey : c_.grey8_left.ptr<uint8_t>(y - step_);
-        r.h_buf = stereo_detail::Align64(h_buf_[k].data());
-        rows_out[k] = volume + static_cast<ptrdiff_t>(y - volume_y0) * w * dp;
-        r.sum = y >= store_lo && y < store_hi ? rows_out[k] : sum_[k].data();
+    // One row at a time: the kernel can interleave two rows (two horizontal chains), but with the sweep state
+    // held in registers that measured ~6% slower than single rows (register spills).
+    for (int done = 0; done < count; ++done, y_ += step_) {
+      const int y = y_;
+      Costs(y, Cost(0));
+      sgm::PassRowArgs r = a_;
+      r.cost = Cost(0);
+      r.grey = c_.grey8_left.ptr<uint8_t>(y);
+      r.first_row = y == first_;
+      r.grey_prev = r.first_row ? r.grey : c_.grey8_left.ptr<uint8_t>(y - step_);
+      r.h_buf = stereo_detail::Align64(h_buf_[0].data());
+      uint16_t* row_out = volume + static_cast<ptrdiff_t>(y - volume_y0) * w * dp;
+      r.sum = y >= store_lo && y < store_hi ? row_out : Sum(0);
+      c_.k->pass_rows(r, nullptr);
+      for (auto& b : a_.rows) {
+        std::swap(b.prev_l, b.cur_l);
+        std::swap(b.prev_min, b.cur_min);
       }
-      if (n == 2) {
-        for (int i = 0; i < 3; ++i) {  // the second row reads the first's output and writes over the older row
-          std::swap(args[1].rows[i].prev_l, args[1].rows[i].cur_l);
-          std::swap(args[1].rows[i].prev_min, args[1].rows[i].cur_min);
-        }
-        c_.k->pass_rows(args[0], &args[1]);
-      } else {
-        c_.k->pass_rows(args[0], nullptr);
-        for (auto& r : a_.rows) {
-          std::swap(r.prev_l, r.cur_l);
-          std::swap(r.prev_min, r.cur_min);
-        }
-      }
-      for (int k = 0; k < n; ++k) {
-        const int y = y_ + k * step_;
-        if (y < decide_lo || y >= decide_hi) continue;
-        c_.k->wta_row(sum_[k].data(), rows_out[k], w, c_.o->min_disparity, c_.d, dp,
-                      stereo_detail::Align64(tscratch_.data()), rscratch_.data(), wta_.data(), right_best_.data());
-        stereo_detail::FinalizeRow(wta_.data(), right_best_.data(), w, y, c_.grey8_left, c_.grey8_right, *c_.o,
-                                   disparity->ptr<float>(y), confidence->ptr<float>(y));
-      }
-      y_ += n * step_;
-      done += n;
+      if (y < decide_lo || y >= decide_hi) continue;
+      c_.k->wta_row(Sum(0), row_out, w, c_.o->min_disparity, c_.d, dp, stereo_detail::Align64(tscratch_.data()),
+                    rscratch_.data(), wta_.data(), right_best_.data());
+      stereo_detail::FinalizeRow(wta_.data(), right_best_.data(), w, y, c_.grey8_left, c_.grey8_right, *c_.o,
+                                 disparity->ptr<float>(y), confidence->ptr<float>(y));
     }
   }
 
  private:
+  uint8_t* Cost(int k) { return stereo_detail::Align64(cost_[k].data()); }  // row buffers, 64-byte aligned
+  uint16_t* Sum(int k) { return stereo_detail::Align64(sum_[k].data()); }
+
   // Matching costs of row y (census Hamming distances, plus the optional intensity term).
   void Costs(int y, uint8_t* cost) {
     const int w = c_.width;
+    // A private copy of the row's reversed right planes: the cost kernel reads each byte 64 times.
+    const size_t span = static_cast<size_t>(c_.rev_span);
+    rrev_.resize(c_.nplanes * span);
+    std::memcpy(rrev_.data(), c_.RevPlane(0, y) + c_.rev_jmin, c_.nplanes * span);
     for (int p = 0; p < c_.nplanes; ++p) {
-      const uint8_t* src = c_.Plane(c_.planes_right, p, y);
-      uint8_t* dst = rrev_.data() + static_cast<size_t>(p) * span_ - jmin_;
-      for (int j = 0; j < w; ++j) dst[j] = src[w - 1 - j];
+      rrev_ptr_[p] = rrev_.data() + p * span - c_.rev_jmin;
       left_ptr_[p] = c_.Plane(c_.planes_left, p, y);
     }
     c_.k->cost_row(left_ptr_.data(), rrev_ptr_.data(), c_.nplanes, w, c_.o->min_disparity, c_.d, c_.dp,
@@ -209,10 +200,9 @@ class Pass {
   const Context& c_;
   int y_, first_, step_;
   size_t ls_;
-  int jmin_, span_;
-  Buffer<uint8_t> rrev_, cost_[2];
+  Buffer<uint8_t> rrev_, cost_[1];
   std::vector<const uint8_t*> rrev_ptr_, left_ptr_;
-  Buffer<uint16_t> sum_[2], h_buf_[2], rows_, mins_, zeros_, tscratch_;
+  Buffer<uint16_t> sum_[1], h_buf_[1], rows_, mins_, zeros_, tscratch_;
   Buffer<uint32_t> rscratch_;
   Buffer<sgm::WtaPixel> wta_;
   Buffer<int16_t> right_best_;
@@ -269,29 +259,46 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
   std::unique_ptr<Workspace> own;
   Workspace& ws = lock.owns_lock() ? *workspace_ : *(own = std::make_unique<Workspace>());
 
-  // Census planes of both images (rows in parallel), from grey copies padded by replication.
+  // Census planes of both images (rows in parallel), from grey copies padded by replication. The cost kernel
+  // reads the right planes backwards: they are stored reversed, once, with zero padding either side.
   const size_t plane_bytes = static_cast<size_t>(c.nplanes) * c.height * c.plane_stride;
+  c.rev_jmin = std::min(0, o.min_disparity);
+  c.rev_span = std::max(c.width, c.width + o.min_disparity + c.dp) + 64 - c.rev_jmin;
   uint8_t* planes_l = ws.planes_left.Get(plane_bytes);
-  uint8_t* planes_r = ws.planes_right.Get(plane_bytes);
+  uint8_t* planes_r = ws.planes_right.Get(static_cast<size_t>(c.nplanes) * c.height * c.rev_span);
   {
     const int rx = o.census_width / 2, ry = o.census_height / 2;
     cv::Mat pl, pr;
     cv::copyMakeBorder(g16l, pl, ry, ry, rx, rx + 64, cv::BORDER_REPLICATE);
     cv::copyMakeBorder(g16r, pr, ry, ry, rx, rx + 64, cv::BORDER_REPLICATE);
     stereo_detail::ParallelFor(c.height, threads, [&](int y) {
+      std::vector<uint8_t> right_row;  // the right planes of row y before reversal
       for (int side = 0; side < 2; ++side) {
         const cv::Mat& padded = side ? pr : pl;
-        uint8_t* planes = side ? planes_r : planes_l;
         std::vector<const uint16_t*> rows(o.census_height);
         for (int i = 0; i < o.census_height; ++i) rows[i] = padded.ptr<uint16_t>(y + i) + rx;
         std::vector<uint8_t*> out(c.nplanes);
-        for (int p = 0; p < c.nplanes; ++p) out[p] = planes + (static_cast<size_t>(p) * c.height + y) * c.plane_stride;
+        if (side == 0) {
+          for (int p = 0; p < c.nplanes; ++p)
+            out[p] = planes_l + (static_cast<size_t>(p) * c.height + y) * c.plane_stride;
+        } else {
+          right_row.resize(static_cast<size_t>(c.nplanes) * c.plane_stride);
+          for (int p = 0; p < c.nplanes; ++p) out[p] = right_row.data() + static_cast<size_t>(p) * c.plane_stride;
+        }
         c.k->census_row(rows.data(), c.width, o.census_width, o.census_height, out.data());
+      }
+      for (int p = 0; p < c.nplanes; ++p) {
+        uint8_t* row = planes_r + (static_cast<size_t>(y) * c.nplanes + p) * c.rev_span;  // j = rev_jmin
+        uint8_t* j0 = row - c.rev_jmin;
+        const uint8_t* src = right_row.data() + static_cast<size_t>(p) * c.plane_stride;
+        std::memset(row, 0, j0 - row);
+        std::reverse_copy(src, src + c.width, j0);
+        std::memset(j0 + c.width, 0, static_cast<size_t>(c.rev_span + c.rev_jmin - c.width));
       }
     });
   }
   c.planes_left = planes_l;
-  c.planes_right = planes_r;
+  c.planes_right_rev = planes_r;
 
   int paths_a, paths_b;
   if (o.paths == 8) {

@@ -10,6 +10,8 @@
 #define HWY_WANT_AVX3_DL  // AVX-512 VNNI/BITALG/VPOPCNTDQ: native byte popcount for the census costs
 #endif
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/cache_control.h>
+#include <hwy/cache_control.h>
 #include <hwy/highway.h>
 
 #include <algorithm>
@@ -327,59 +329,88 @@ HWY_INLINE void FusedStep(const uint8_t* c, const T* const* prev, const uint16_t
   }
 }
 
-inline uint16_t P2For(const PassRowArgs& a, uint8_t g, uint8_t g_from) {
-  return a.p2_lut[g > g_from ? g - g_from : g_from - g];
-}
-
 // One row of a pass: the horizontal path (left-to-right if kPathRight, else right-to-left) sweeps x in its
 // direction; the paths from the previous row only read that row, so they go along in the same sweep.
 // Step(s) handles the s-th pixel of the sweep.
 template <typename T, int NP>
 class RowSweep {
  public:
-  RowSweep(const PassRowArgs& a, const int* row_paths) : a_(a), row_paths_(row_paths) {
+  // Everything Step reads is copied in here: the sweep object lives in registers and on the stack of
+  // PassRowsN, so the kernel's vector stores (which may alias any memory) do not force reloads of it.
+  RowSweep(const PassRowArgs& a, const int* row_paths)
+      : w_(a.width),
+        dp_(a.dp),
+        d_(a.d),
+        ascending_((a.paths & kPathRight) != 0),
+        first_row_(a.first_row),
+        p1_(a.p1),
+        cost_(a.cost),
+        sum_(a.sum),
+        grey_(a.grey),
+        grey_prev_(a.grey_prev),
+        p2_lut_(a.p2_lut),
+        pad_mask_(a.pad_mask),
+        zeros_(static_cast<const T*>(a.zeros)) {
     hb_[0] = static_cast<T*>(a.h_buf);
     hb_[1] = static_cast<T*>(a.h_buf) + a.dp;
+    const int offsets[3] = {0, -1, 1};
+    for (int j = 0; j + 1 < NP; ++j) {
+      const PathRowBuffers& b = a.rows[row_paths[j]];
+      dx_[j] = offsets[row_paths[j]];
+      prev_l_[j] = static_cast<const T*>(b.prev_l) + kOff;
+      prev_min_[j] = b.prev_min;
+      cur_l_[j] = static_cast<T*>(b.cur_l) + kOff;
+      cur_min_[j] = b.cur_min;
+    }
   }
 
   HWY_INLINE void Step(int s) {
-    const PassRowArgs& a = a_;
-    const int w = a.width, dp = a.dp;
-    const size_t ls = static_cast<size_t>(dp) + 2;
-    const bool ascending = (a.paths & kPathRight) != 0;
-    const int offsets[3] = {0, -1, 1};
-    const T* zeros = static_cast<const T*>(a.zeros);
+    const int w = w_, dp = dp_;
+    const size_t ls = static_cast<size_t>(dp) + kOff;
     const T* prev[NP] = {};
     uint16_t prev_min[NP] = {}, p2[NP] = {}, out_min[NP] = {};
     T* out[NP] = {};
-    const int x = ascending ? s : w - 1 - s;
-    const int xh = ascending ? x - 1 : x + 1;  // previous pixel of the horizontal path
+    const int x = ascending_ ? s : w - 1 - s;
+    const int xh = ascending_ ? x - 1 : x + 1;  // previous pixel of the horizontal path
     const bool h_first = s == 0;
-    prev[0] = h_first ? zeros : hb_[s & 1];
+    const uint8_t g = grey_[x];
+    prev[0] = h_first ? zeros_ : hb_[s & 1];
     prev_min[0] = h_first ? 0 : h_min_;
-    p2[0] = h_first ? 0 : P2For(a, a.grey[x], a.grey[xh]);
+    p2[0] = h_first ? 0 : P2(g, grey_[xh]);
     out[0] = hb_[(s + 1) & 1];
     for (int j = 0; j + 1 < NP; ++j) {
-      const int r = row_paths_[j];
-      const PathRowBuffers& b = a.rows[r];
-      const int xp = x + offsets[r];
-      const bool first = a.first_row || xp < 0 || xp >= w;
-      prev[j + 1] = first ? zeros : static_cast<const T*>(b.prev_l) + static_cast<size_t>(xp) * ls + 1;
-      prev_min[j + 1] = first ? 0 : b.prev_min[xp];
-      p2[j + 1] = first ? 0 : P2For(a, a.grey[x], a.grey_prev[xp]);
-      out[j + 1] = static_cast<T*>(b.cur_l) + static_cast<size_t>(x) * ls + 1;
+      const int xp = x + dx_[j];
+      const bool first = first_row_ || xp < 0 || xp >= w;
+      prev[j + 1] = first ? zeros_ : prev_l_[j] + static_cast<size_t>(xp) * ls;
+      prev_min[j + 1] = first ? 0 : prev_min_[j][xp];
+      p2[j + 1] = first ? 0 : P2(g, grey_prev_[xp]);
+      out[j + 1] = cur_l_[j] + static_cast<size_t>(x) * ls;
     }
-    FusedStep<T, NP>(a.cost + static_cast<size_t>(x) * dp, prev, prev_min, p2, out, out_min, a.p1, a.pad_mask, a.d,
-                     dp, a.sum + static_cast<size_t>(x) * dp);
+    FusedStep<T, NP>(cost_ + static_cast<size_t>(x) * dp, prev, prev_min, p2, out, out_min, p1_, pad_mask_, d_, dp,
+                     sum_ + static_cast<size_t>(x) * dp);
     h_min_ = out_min[0];
-    for (int j = 0; j + 1 < NP; ++j) a.rows[row_paths_[j]].cur_min[x] = out_min[j + 1];
+    for (int j = 0; j + 1 < NP; ++j) cur_min_[j][x] = out_min[j + 1];
   }
 
  private:
-  const PassRowArgs& a_;
-  const int* row_paths_;
+  static constexpr size_t kOff = kRowDataOffsetBytes / sizeof(T);  // data offset of a pixel in the row buffers
+  uint16_t P2(uint8_t g, uint8_t g_from) const { return p2_lut_[g > g_from ? g - g_from : g_from - g]; }
+
+  int w_, dp_, d_;
+  bool ascending_, first_row_;
+  uint16_t p1_;
+  const uint8_t* cost_;
+  uint16_t* sum_;
+  const uint8_t *grey_, *grey_prev_;
+  const uint16_t *p2_lut_, *pad_mask_;
+  const T* zeros_;
   T* hb_[2];
   uint16_t h_min_ = 0;
+  int dx_[NP > 1 ? NP - 1 : 1] = {};  // x offset of each row path's previous pixel
+  const T* prev_l_[NP > 1 ? NP - 1 : 1] = {};
+  const uint16_t* prev_min_[NP > 1 ? NP - 1 : 1] = {};
+  T* cur_l_[NP > 1 ? NP - 1 : 1] = {};
+  uint16_t* cur_min_[NP > 1 ? NP - 1 : 1] = {};
 };
 
 // One row, or two consecutive rows of the pass interleaved: the second runs two pixels behind the first, which
@@ -420,6 +451,11 @@ void PassRows(const PassRowArgs& a, const PassRowArgs* b) {
   PassRowsT<uint16_t>(a, b);
 }
 
+// How far ahead (pixels) WtaRow fetches the stored sums it reads (the sum volume is far larger than the
+// caches, and the hardware prefetcher alone leaves the loads waiting; prefetching the pass kernels' stores
+// measured slower).
+constexpr int kPrefetchPixels = 12;
+
 void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d, int dp, uint16_t* tscratch,
             uint32_t* rscratch, WtaPixel* out, int16_t* right_best) {
   const hn::ScalableTag<uint32_t> d32;
@@ -431,6 +467,7 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
   // Highway's Iota goes through memory (a store-forwarding stall per call): build the index vectors once.
   const V iota16 = hn::Iota(d16, 0);
   const auto iota32 = hn::Iota(d32, 0);
+  const auto vn32 = hn::Set(d32, static_cast<uint32_t>(n32));
   // Right image: index q = d_index - x + width - 1 of rscratch holds the best (cost << 16 | d_index) of the
   // right pixel xr = x - min_disp - d_index = width - 1 - q - min_disp. Pixel x updates q in [W-1-x, W-1-x+dp):
   // that window lives in `win` (aligned) and slides down one entry per pixel in registers; the entry leaving
@@ -451,19 +488,28 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
     const V vlo = hn::Set(d16, static_cast<uint16_t>(lo)), vhi = hn::Set(d16, static_cast<uint16_t>(hi));
     V vmin = vinf;
     auto lower = vall;
-    // One window chunk: slide in registers (pixel x's window starts one entry lower), then take the minimum.
+    auto jv = iota32;  // disparity indices j, j + 1, ... of the chunk update() takes next
+    // One window chunk (chunks come in order, j = 0, n32, ...): slide in registers (pixel x's window starts
+    // one entry lower), then take the minimum.
     auto update = [&](int j, hn::Vec<decltype(d32)> t32) {
       const auto cur = hn::LoadU(d32, win + j);
       const auto slid = x > 0 ? SlideUp1x32(d32, lower, cur) : cur;
       lower = cur;
-      const auto packed = hn::Or(hn::ShiftLeft<16>(t32), hn::Add(iota32, hn::Set(d32, static_cast<uint32_t>(j))));
+      const auto packed = hn::Or(hn::ShiftLeft<16>(t32), jv);
+      jv = hn::Add(jv, vn32);
       hn::StoreU(hn::Min(slid, packed), d32, win + j);
     };
     for (int i = 0; i < dp; i += n16) {
       V v = hn::LoadU(d16, a + off + i);
-      if (b) v = hn::Add(v, hn::LoadU(d16, b + off + i));
-      const V idx = hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i)));
-      v = hn::IfThenElse(hn::Or(hn::Lt(idx, vlo), hn::Gt(idx, vhi)), vinf, v);
+      if (b) {
+        // b is the other pass's sums, stored long ago (far out of cache): fetch a few pixels ahead.
+        if (x + kPrefetchPixels < width) hwy::Prefetch(b + off + kPrefetchPixels * static_cast<size_t>(dp) + i);
+        v = hn::Add(v, hn::LoadU(d16, b + off + i));
+      }
+      if (i < lo || i + n16 - 1 > hi) {  // only chunks reaching outside the possible range need the mask
+        const V idx = hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i)));
+        v = hn::IfThenElse(hn::Or(hn::Lt(idx, vlo), hn::Gt(idx, vhi)), vinf, v);
+      }
       hn::StoreU(v, d16, tscratch + i);
       vmin = hn::Min(vmin, v);
 #if HWY_TARGET == HWY_SCALAR
@@ -495,14 +541,21 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
     o.cost = m;
     o.before = best > 0 ? tscratch[best - 1] : kInf;
     o.after = best + 1 < d ? tscratch[best + 1] : kInf;
-    // Second best: lowest cost at |d - best| > 1, masked in registers.
-    const V vb0 = hn::Set(d16, static_cast<uint16_t>(std::max(0, best - 1)));
-    const V vb1 = hn::Set(d16, static_cast<uint16_t>(best + 1));
+    // Second best: lowest cost at |d - best| > 1, masked in registers (only the chunks that hold best - 1 ..
+    // best + 1 need the mask).
+    const int b0 = std::max(0, best - 1), b1 = best + 1;
+    const V vb0 = hn::Set(d16, static_cast<uint16_t>(b0));
+    const V vb1 = hn::Set(d16, static_cast<uint16_t>(b1));
     V vsec = vinf;
     for (int i = 0; i < dp; i += n16) {
+      const V t = hn::LoadU(d16, tscratch + i);
+      if (i > b1 || i + n16 - 1 < b0) {
+        vsec = hn::Min(vsec, t);
+        continue;
+      }
       const V idx = hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i)));
       const auto near = hn::And(hn::Not(hn::Lt(idx, vb0)), hn::Not(hn::Gt(idx, vb1)));
-      vsec = hn::Min(vsec, hn::IfThenElse(near, vinf, hn::LoadU(d16, tscratch + i)));
+      vsec = hn::Min(vsec, hn::IfThenElse(near, vinf, t));
     }
     o.second = MinLane(d16, vsec);
   }

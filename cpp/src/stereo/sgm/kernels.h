@@ -22,8 +22,10 @@ enum PathFlags : int {
 };
 
 // Row buffers of one path that needs the previous row (vertical, diagonals). Pixel x's costs live at
-// l + x * (dp + 2) + 1 (elements of the path-cost type: uint16_t, or uint8_t when `narrow`) with "infinite"
-// sentinels (all bits set) just before and after, set once by the caller.
+// l + x * (dp + o) + o, o = kRowDataOffsetBytes / sizeof(element) (elements of the path-cost type: uint16_t,
+// or uint8_t when `narrow`), with "infinite" sentinels (all bits set) just before and after, set once by the
+// caller: with l 64-byte aligned, every pixel's costs start on a cache line (no split stores).
+constexpr int kRowDataOffsetBytes = 64;
 struct PathRowBuffers {
   void* prev_l;
   uint16_t* prev_min;
