@@ -16,6 +16,7 @@ pybind11_add_module(_core MODULE
   stereo_geometry.cpp
   stereo_rectify.cpp
   devices.cpp
+  devices_color.cpp
 )
 target_link_libraries(_core PRIVATE stereorig)
 target_compile_definitions(_core PRIVATE STEREORIG_VERSION_INFO="${PROJECT_VERSION}")

@@ -18,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   b::init_stereo_geometry(m);
   b::init_stereo_rectify(m);
   b::init_devices(m);
+  b::init_devices_color(m);
 }

@@ -13,4 +13,5 @@ void init_stereo(pybind11::module_& m);
 void init_stereo_geometry(pybind11::module_& m);
 void init_stereo_rectify(pybind11::module_& m);
 void init_devices(pybind11::module_& m);
+void init_devices_color(pybind11::module_& m);
 }  // namespace stereorig::py_bindings

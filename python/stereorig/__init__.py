@@ -9,6 +9,7 @@ from stereorig._core import (
     CalibrationError,
     CameraModel,
     DeviceError,
+    DeviceTimeout,
     Error,
     FormatError,
     InvalidArgumentError,
@@ -53,6 +54,7 @@ from stereorig.pointcloud import write_ply
 from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
 from stereorig.rotations import rodrigues
 from stereorig import virtual_camera
+from stereorig import colour
 from stereorig.devices import (
     Device,
     DeviceInfo,
@@ -78,6 +80,7 @@ __all__ = [
     "FormatError",
     "CalibrationError",
     "DeviceError",
+    "DeviceTimeout",
     "load_camera",
     "save_camera",
     "load_calibration",
@@ -132,6 +135,7 @@ __all__ = [
     "list_devices",
     "open",
     "virtual_camera",
+    "colour",
     "get_cmake_dir",
     "get_include_dir",
 ]

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BackendInfo', 'Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'ControlInfo', 'Detection', 'Device', 'DeviceError', 'DeviceInfo', 'DeviceStats', 'DirectoryRecorder', 'Error', 'FormatError', 'Frame', 'FrameSet', 'InvalidArgumentError', 'Rigid3', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'StreamInfo', 'Target', 'TargetKind', 'Undistorter', 'VideoMode', 'calibrate_camera', 'decompose_essential', 'depth_resolution', 'detect', 'detect_calibration_format', 'detect_many', 'device_backends', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fundamental_seven_point', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'stereo_calibrate', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate']
+__all__: list[str] = ['BackendInfo', 'Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'ControlInfo', 'Detection', 'Device', 'DeviceError', 'DeviceInfo', 'DeviceStats', 'DeviceTimeout', 'DirectoryRecorder', 'Error', 'FormatError', 'Frame', 'FrameSet', 'InvalidArgumentError', 'Rigid3', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'StreamInfo', 'Target', 'TargetKind', 'Undistorter', 'VideoMode', 'calibrate_camera', 'decompose_essential', 'depth_resolution', 'detect', 'detect_calibration_format', 'detect_many', 'device_backends', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fundamental_seven_point', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'stereo_calibrate', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate']
 class Error(Exception):
     ...
 class InvalidArgumentError(ValueError, Error):
@@ -16,6 +16,8 @@ class FormatError(InvalidArgumentError):
 class CalibrationError(InvalidArgumentError):
     ...
 class DeviceError(OSError, Error):
+    ...
+class DeviceTimeout(DeviceError, TimeoutError):
     ...
 class CameraModel:
     """
@@ -742,6 +744,11 @@ class Frame:
         The driver's frame number.
         """
     @property
+    def sensor(self) -> int:
+        """
+        Which camera of a multi-camera device (stereo rig: 0 left, 1 right).
+        """
+    @property
     def stream(self) -> str:
         ...
     @property
@@ -783,6 +790,21 @@ class FrameSet:
     @property
     def ir(self) -> typing.Any:
         ...
+    @property
+    def left(self) -> typing.Any:
+        """
+        Stereo rig: the left camera's image (colour, else IR); None for other devices' sets without one.
+        """
+    @property
+    def right(self) -> typing.Any:
+        """
+        Stereo rig: the right camera's image (colour, else IR); None unless the set comes from a rig.
+        """
+    @property
+    def skew(self) -> float:
+        """
+        Stereo rig: right minus left timestamp of the pair, seconds.
+        """
 class ControlInfo:
     """
     A device setting with its range.
@@ -935,6 +957,8 @@ class DirectoryRecorder:
     @property
     def sets_written(self) -> int:
         ...
+def _demosaic(raw: typing.Any, pattern: str) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    ...
 def _list_devices() -> list[DeviceInfo]:
     """
     Every device of every compiled backend that is present now.
@@ -943,6 +967,10 @@ def _open_device(uri: str, options: collections.abc.Mapping[str, str]) -> Device
     """
     OpenDevice with string options (stereorig.open converts them).
     """
+def _rgb_to_grey(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    ...
+def _rgb_to_hsv(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    ...
 def calibrate_camera(object_points: typing.Any, image_points: typing.Any, image_size: typing.Any, model: str = 'plumb_bob', fix_principal_point: bool = False, fix_aspect_ratio: bool = False, zero_tangent_dist: bool = False, num_radial: typing.SupportsInt | typing.SupportsIndex = -1, fixed: collections.abc.Sequence[str] = [], initial: CameraModel | None = None, loss: str = '', loss_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, reject_outliers: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200) -> CameraCalibrationResult:
     """
     Raw calibration (points are copied into C++); stereorig.calibrate_camera is the documented entry point.

@@ -17,7 +17,7 @@ Frame AllocateFrame(StreamType stream, PixelFormat format, int width, int height
   f.height = height;
   f.stride = static_cast<std::size_t>(width) * static_cast<std::size_t>(bpp);
   const std::size_t bytes = f.stride * static_cast<std::size_t>(height);
-  std::shared_ptr<std::uint8_t[]> buffer(new std::uint8_t[bytes]());
+  std::shared_ptr<std::uint8_t[]> buffer(new std::uint8_t[bytes]);  // not zeroed: every caller fills it
   *pixels = buffer.get();
   f.data = std::shared_ptr<const std::uint8_t>(buffer, buffer.get());
   return f;

@@ -7,6 +7,14 @@ target_include_directories(test_playback PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 stereorig_add_test(test_stereo_rig)
 target_include_directories(test_stereo_rig PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 
+# Debian's OpenNI2 drivers and libfreenect leak at shutdown, from modules already unloaded (so no suppression can
+# name them). Under the sanitizers, the tests that load those stacks keep every memory-error check but not the
+# leak check; our own code's leaks are still checked by the tests above and every other suite.
+set(_driver_test_props)
+if(STEREORIG_SANITIZE)
+  set(_driver_test_props ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::detect_leaks=0")
+endif()
+
 # libfreenect backend: replayed by fakenect (a drop-in libfreenect.so.0.5 picked by LD_LIBRARY_PATH) from dump
 # folders the tests write. Every test runs in its own process: fakenect plays one dump per process.
 get_property(_stereorig_fakenect_dir GLOBAL PROPERTY STEREORIG_FAKENECT_DIR)
@@ -14,10 +22,10 @@ if(_stereorig_fakenect_dir)
   add_executable(test_freenect test_freenect.cpp)
   target_link_libraries(test_freenect PRIVATE stereorig GTest::gtest_main)
   gtest_discover_tests(test_freenect DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_stereorig_fakenect_dir}" TIMEOUT 60)
+    PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_stereorig_fakenect_dir}" TIMEOUT 60 ${_driver_test_props})
   add_executable(test_freenect_real test_freenect_real.cpp)
   target_link_libraries(test_freenect_real PRIVATE stereorig GTest::gtest_main)
-  gtest_discover_tests(test_freenect_real DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(test_freenect_real DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 ${_driver_test_props})
 elseif(TARGET PkgConfig::FREENECT)
   message(WARNING "libfreenect found without fakenect: the freenect backend's tests are not built")
 endif()
@@ -33,12 +41,12 @@ if(_stereorig_openni2_tree)
     target_include_directories(${_t} PRIVATE ${_stereorig_openni2_src})  # virtual_camera/scene.h
     add_dependencies(${_t} stereorig_openni2_tree)
     gtest_discover_tests(${_t} DISCOVERY_TIMEOUT 60
-      PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_stereorig_openni2_tree}" TIMEOUT 30)
+      PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_stereorig_openni2_tree}" TIMEOUT 30 ${_driver_test_props})
   endforeach()
   # Against the system's OpenNI2 and drivers: a real camera when one is plugged in.
   add_executable(test_openni2_real test_openni2_real.cpp)
   target_link_libraries(test_openni2_real PRIVATE stereorig GTest::gtest_main)
-  gtest_discover_tests(test_openni2_real DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+  gtest_discover_tests(test_openni2_real DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 ${_driver_test_props})
 endif()
 
 # V4L2 backend: the decoders and parsers run anywhere; streaming is tested against the kernel's vivid driver in
