@@ -54,7 +54,7 @@ from stereorig.pointcloud import write_ply
 from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
 from stereorig.rotations import rodrigues
 from stereorig import virtual_camera
-from stereorig import colour
+from stereorig import colour, recordings
 from stereorig.devices import (
     Device,
     DeviceInfo,
@@ -136,6 +136,7 @@ __all__ = [
     "open",
     "virtual_camera",
     "colour",
+    "recordings",
     "get_cmake_dir",
     "get_include_dir",
 ]

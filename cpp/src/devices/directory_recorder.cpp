@@ -105,7 +105,9 @@ void DirectoryRecorder::WriteSet(const FrameSet& set, std::int64_t number) {
   char name[32];
   std::snprintf(name, sizeof name, "%06lld.png", static_cast<long long>(number));
   for (const Frame& frame : set.frames) {
-    const std::string stream = StreamName(frame.stream);
+    // A rig's second camera records as "<stream>_1" (frames.csv and folder), so pairs survive the round trip.
+    const std::string stream =
+        std::string(StreamName(frame.stream)) + (frame.sensor ? "_" + std::to_string(frame.sensor) : "");
     const fs::path folder = fs::path(directory_) / stream;
     std::error_code ec;
     fs::create_directories(folder, ec);

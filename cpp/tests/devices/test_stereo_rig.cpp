@@ -56,6 +56,39 @@ TEST(StereoRig, PairsByTimestampAndDropsTheUnmatched) {
   fs::remove_all(base);
 }
 
+TEST(StereoRig, RecordedPairsPlayBackAsPairs) {
+  const fs::path base = fs::temp_directory_path() / ("stereorig_rigrec_" + std::to_string(::getpid()));
+  const double p = 1.0 / 30;
+  WriteSide(base / "left", {0, p, 2 * p});
+  WriteSide(base / "right", {0.001, p + 0.001, 2 * p + 0.001});
+  {
+    auto rig = OpenDevice("stereo://", {{"left", "playback://" + (base / "left").string() + "?speed=0"},
+                                        {"right", "playback://" + (base / "right").string() + "?speed=0"}});
+    rig->Start({});
+    DirectoryRecorder rec((base / "rig").string());
+    while (auto set = rig->Read(2.0)) rec.Write(*set);
+    rec.Close();
+    EXPECT_EQ(rec.sets_written(), 3);
+  }
+  EXPECT_TRUE(fs::is_directory(base / "rig" / "color_1"));  // the right camera keeps its own folder
+  auto player = OpenDevice("playback://" + (base / "rig").string() + "?speed=0");
+  ASSERT_EQ(player->Info().streams.size(), 1u);
+  EXPECT_NEAR(player->Info().streams[0].default_mode.fps, 30.0, 0.01);
+  player->Start({});
+  int n = 0;
+  while (auto set = player->Read(2.0)) {
+    const Frame* l = set->Find(StreamType::kColor, 0);
+    const Frame* r = set->Find(StreamType::kColor, 1);
+    ASSERT_TRUE(l && r);
+    EXPECT_EQ(l->data.get()[0], n);
+    EXPECT_EQ(r->data.get()[0], n);
+    EXPECT_NEAR(set->skew, 0.001, 1e-9);
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+  fs::remove_all(base);
+}
+
 TEST(StereoRig, BadArguments) {
   EXPECT_THROW(OpenDevice("stereo://"), InvalidArgument);  // no left / right
   EXPECT_THROW(OpenDevice("stereo://", {{"left", "playback:///nope"}, {"right", "playback:///nope"}}), DeviceError);

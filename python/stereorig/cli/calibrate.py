@@ -15,6 +15,7 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 import stereorig
+from stereorig.recordings import expand_images
 from stereorig.calibration import CameraCalibration, parse_robust
 from stereorig.cli.errors import CliError, Parser, require_file
 from stereorig.cli.progress import Progress
@@ -60,7 +61,10 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p = commands.add_parser(
         "calibrate", help="calibrate a camera from chessboard or ChArUco images",
         description="Detects the board in every IMAGE, calibrates, prints a summary and writes the camera file.")
-    p.add_argument("images", nargs="+", metavar="IMAGE", help="pictures of the board")
+    p.add_argument("images", nargs="+", metavar="IMAGE",
+                   help="pictures of the board, or recording folders (stereorig record) whose colour frames are used")
+    p.add_argument("--every", type=int, default=1, metavar="N",
+                   help="from recordings, use every N-th frame (default 1: all)")
     p.add_argument("--size", "-s", type=board_size, required=True, metavar="COLSxROWS",
                    help="chessboard: inner corners (9x6); charuco: squares (5x7)")
     p.add_argument("--square", "-q", type=positive, required=True, metavar="M", help="square side in metres")
@@ -99,7 +103,9 @@ def make_target(args: argparse.Namespace) -> stereorig.Target:
 
 def run(args: argparse.Namespace) -> int:
     """Calibrates from ``args.images`` and writes the outputs; prints the summary on stdout."""
-    images = [require_file(p) for p in args.images]
+    if args.every < 1:
+        raise CliError("--every: expected a positive integer", 2)
+    images = [require_file(p) for p in expand_images(args.images, args.every)]
     target = make_target(args)
     options: Dict[str, Any] = dict(
         fix_principal_point=args.fix_principal_point, fix_aspect_ratio=args.fix_aspect_ratio,

@@ -14,6 +14,7 @@ from typing import Any, Dict
 import numpy as np
 
 import stereorig
+from stereorig.recordings import recording_images
 from stereorig.cli.calibrate import MODELS, board_size, positive
 from stereorig.cli.errors import CliError, Parser, require_file
 from stereorig.stereo_calibration import StereoCalibration
@@ -24,8 +25,12 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p = commands.add_parser("stereo-calibrate", help="calibrate a stereo rig from pairs of board images",
                             description="Calibrates both cameras and the rig from image pairs, rectifies, and writes "
                                         "ROS camera_info files, an OpenCV stereo.yml and a JSON report.")
-    p.add_argument("--left", nargs="+", required=True, metavar="L", help="left images")
-    p.add_argument("--right", nargs="+", required=True, metavar="R", help="right images, in the same order")
+    p.add_argument("--left", nargs="+", metavar="L", help="left images")
+    p.add_argument("--right", nargs="+", metavar="R", help="right images, in the same order")
+    p.add_argument("--recording", metavar="DIR",
+                   help="instead of --left/--right: a stereo:// rig recording (stereorig record), its color and "
+                        "color_1 frames")
+    p.add_argument("--every", type=int, default=1, metavar="N", help="with --recording, every N-th pair")
     p.add_argument("--size", "-s", type=board_size, required=True, metavar="COLSxROWS", help="inner corners (9x6)")
     p.add_argument("--square", "-q", type=positive, required=True, metavar="M", help="square side in metres")
     p.add_argument("--model", "-m", choices=MODELS, default="plumb_bob")
@@ -59,6 +64,15 @@ def rectified_vertical_error(result: StereoCalibration, rect: stereorig.Rectific
 
 def run(args: argparse.Namespace) -> int:
     """Calibrates, rectifies and writes the outputs; prints a summary."""
+    if args.recording:
+        if args.left or args.right:
+            raise CliError("--recording replaces --left/--right: give one or the other", 2)
+        if args.every < 1:
+            raise CliError("--every: expected a positive integer", 2)
+        args.left = recording_images(args.recording, "color", 0, args.every)
+        args.right = recording_images(args.recording, "color", 1, args.every)
+    elif not args.left or not args.right:
+        raise CliError("give --left and --right images, or --recording DIR", 2)
     left = [require_file(p) for p in args.left]
     right = [require_file(p) for p in args.right]
     if len(left) != len(right):

@@ -1,7 +1,8 @@
 #pragma once
 // The portable recording format every backend can write and the playback backend reads:
 //   DIR/frames.csv            one row per frame: set,stream,index,timestamp,host_time,file
-//   DIR/<stream>/<set>.png    depth and IR as 16-bit grey PNG, colour as 8-bit RGB PNG
+//   DIR/<stream>/<set>.png    depth and IR as 16-bit grey PNG, colour as 8-bit RGB PNG; a stereo rig's right
+//                             camera (Frame::sensor 1) as <stream>_1 (e.g. color/ and color_1/)
 //   DIR/<stream>.yaml         the stream's intrinsics (ROS camera_info), when given
 // PNG is lossless, so depth in millimetres survives exactly; timestamps are written with 9 decimals.
 #include <condition_variable>

@@ -52,7 +52,7 @@ class PlaybackDevice : public Device {
       std::vector<double> stamps;
       for (const RecordedSet& set : index_.sets)
         for (const RecordedFrame& f : set.frames)
-          if (f.stream == type) {
+          if (f.stream == type && f.sensor == 0) {
             if (!first) first = &f;
             stamps.push_back(f.timestamp);
           }
@@ -165,6 +165,7 @@ class PlaybackDevice : public Device {
       image.copyTo(out);
     }
     frame.index = rec.index;
+    frame.sensor = rec.sensor;
     frame.timestamp = rec.timestamp;
     frame.host_time = MonotonicSeconds();
     return frame;
@@ -180,8 +181,14 @@ class PlaybackDevice : public Device {
           const auto deadline =
               start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(offset));
           if (!WaitTurn(deadline)) return;
+          // Recorded sets are complete (a rig's holds both cameras' frames of one stream): hand them over whole.
+          FrameSet out;
           for (const RecordedFrame& rec : set.frames)
-            if (std::find(started_.begin(), started_.end(), rec.stream) != started_.end()) assembler_.Push(Load(rec));
+            if (std::find(started_.begin(), started_.end(), rec.stream) != started_.end())
+              out.frames.push_back(Load(rec));
+          for (const Frame& f : out.frames)
+            if (const Frame* left = f.sensor == 1 ? out.Find(f.stream, 0) : nullptr) out.skew = f.timestamp - left->timestamp;
+          if (!out.frames.empty()) assembler_.PushSet(std::move(out));
         }
       } while (loop_);
       assembler_.Finish();

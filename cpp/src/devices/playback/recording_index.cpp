@@ -53,8 +53,14 @@ RecordingIndex ReadRecordingIndex(const std::string& directory) {
     if (f.size() != 6) throw DeviceError(where + ": expected 6 fields, got " + std::to_string(f.size()));
     RecordedFrame frame;
     try {
-      frame.stream = StreamFromName(f[1]);
-    } catch (const InvalidArgument&) {
+      const std::size_t underscore = f[1].find('_');
+      frame.stream = StreamFromName(f[1].substr(0, underscore));
+      if (underscore != std::string::npos) {
+        const std::string sensor = f[1].substr(underscore + 1);
+        if (sensor.empty() || sensor.find_first_not_of("0123456789") != std::string::npos) throw InvalidArgument("");
+        frame.sensor = std::stoi(sensor);
+      }
+    } catch (const std::exception&) {
       throw DeviceError(where + ": unknown stream '" + f[1] + "'");
     }
     const auto set_number = static_cast<std::int64_t>(Number(f[0], where));

@@ -10,6 +10,7 @@ namespace stereorig::devices {
 
 struct RecordedFrame {
   StreamType stream = StreamType::kDepth;
+  int sensor = 0;  // "color_1" in frames.csv: the rig's right camera
   std::int64_t index = 0;
   double timestamp = 0;
   double host_time = 0;
