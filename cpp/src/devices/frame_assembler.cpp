@@ -32,17 +32,9 @@ void FrameAssembler::Push(Frame frame) {
     slot->second = std::move(frame);
     if (pending_.size() < streams_.size()) return;
     FrameSet set;
-    set.index = stats_.frame_sets++;
     for (StreamType s : streams_) set.frames.push_back(std::move(pending_[s]));
     pending_.clear();
-    if (latest_) {
-      stats_.skipped += static_cast<std::int64_t>(queue_.size());
-      queue_.clear();
-    } else if (queue_.size() >= queue_size_) {
-      queue_.pop_front();
-      ++stats_.dropped;
-    }
-    queue_.push_back(std::move(set));
+    EnqueueLocked(std::move(set));
   }
   ready_.notify_all();
 }
@@ -51,17 +43,21 @@ void FrameAssembler::PushSet(FrameSet set) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!running_ || !failure_.empty()) return;
-    set.index = stats_.frame_sets++;
-    if (latest_) {
-      stats_.skipped += static_cast<std::int64_t>(queue_.size());
-      queue_.clear();
-    } else if (queue_.size() >= queue_size_) {
-      queue_.pop_front();
-      ++stats_.dropped;
-    }
-    queue_.push_back(std::move(set));
+    EnqueueLocked(std::move(set));
   }
   ready_.notify_all();
+}
+
+void FrameAssembler::EnqueueLocked(FrameSet set) {
+  set.index = stats_.frame_sets++;
+  if (latest_) {
+    stats_.skipped += static_cast<std::int64_t>(queue_.size());
+    queue_.clear();
+  } else if (queue_.size() >= queue_size_) {
+    queue_.pop_front();
+    ++stats_.dropped;
+  }
+  queue_.push_back(std::move(set));
 }
 
 void FrameAssembler::Fail(const std::string& reason) {

@@ -38,6 +38,9 @@ class FrameAssembler {
   DeviceStats Stats() const;
 
  private:
+  // Numbers `set` and queues it under the read policy (mutex_ held).
+  void EnqueueLocked(FrameSet set);
+
   std::string uri_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;

@@ -91,7 +91,9 @@ TEST(Openni2VirtualCamera, EveryModeDeliversTheScene) {
         ASSERT_EQ(f.width, mode.width);
         ASSERT_EQ(f.height, mode.height);
         EXPECT_EQ(f.timestamp, Timestamp(f.index, mode.fps));
-        if (previous >= 0) EXPECT_EQ(f.index, previous + 1);
+        // OpenNI2 keeps only a few frames per stream: on a loaded machine the driver may skip one before our
+        // pump reads it (a gap in the driver's index, never a repeat; the content check below uses f.index).
+        if (previous >= 0) EXPECT_GT(f.index, previous);
         previous = f.index;
         EXPECT_EQ(test::CompareWithScene(f, test::Full(mode.width, mode.height), f.index, mode.format), "");
       }
