@@ -44,15 +44,27 @@ if(_stereorig_openni2_tree)
       PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_stereorig_openni2_tree}" TIMEOUT 30 ${_driver_test_props})
   endforeach()
   # Against the system's OpenNI2 and drivers: a real camera when one is plugged in.
-  add_executable(test_openni2_real test_openni2_real.cpp)
-  target_link_libraries(test_openni2_real PRIVATE stereorig GTest::gtest_main)
-  gtest_discover_tests(test_openni2_real DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 ${_driver_test_props})
+  # Not under the sanitizers: Debian's system driver set includes libPSLink, whose oniDriverDestroy double-frees
+  # at oniShutdown (AddressSanitizer reports it inside libPSLink). The normal test run covers this file.
+  if(NOT STEREORIG_SANITIZE)
+    add_executable(test_openni2_real test_openni2_real.cpp)
+    target_link_libraries(test_openni2_real PRIVATE stereorig GTest::gtest_main)
+    gtest_discover_tests(test_openni2_real DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+  endif()
 endif()
 
 # V4L2 backend: the decoders and parsers run anywhere; streaming is tested against the kernel's vivid driver in
 # a VM (tests/test_v4l2.py, scripts/v4l2_vm).
 get_property(_stereorig_v4l2_backend GLOBAL PROPERTY STEREORIG_V4L2_BACKEND)
 if(_stereorig_v4l2_backend)
-  stereorig_add_test(test_v4l2_decode)
+  add_executable(test_v4l2_decode test_v4l2_decode.cpp)
+  target_link_libraries(test_v4l2_decode PRIVATE stereorig GTest::gtest_main opencv_imgcodecs opencv_imgproc)
   target_include_directories(test_v4l2_decode PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+  # Its ListDevices() loads OpenNI2: under the sanitizers, from the private tree (no libPSLink, see above).
+  set(_v4l2_props)
+  if(STEREORIG_SANITIZE AND _stereorig_openni2_tree)
+    set(_v4l2_props PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_stereorig_openni2_tree}" ${_driver_test_props})
+    add_dependencies(test_v4l2_decode stereorig_openni2_tree)
+  endif()
+  gtest_discover_tests(test_v4l2_decode DISCOVERY_TIMEOUT 60 ${_v4l2_props})
 endif()
