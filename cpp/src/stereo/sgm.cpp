@@ -77,6 +77,14 @@ struct Context {
   int rev_jmin, rev_span;
   cv::Mat grey8_left, grey8_right;
   Buffer<uint16_t> pad_mask, p2_lut;
+  // P2 of every step between neighbouring pixels of the left image (kernels.h, p2_row), kP2Tables tables of
+  // height + 1 rows x (width + 2) entries, x from -1: horizontal (from x - 1), vertical (from y - 1), diagonal
+  // from (x - 1, y - 1) and from (x + 1, y - 1). Both passes read them: computed once, off the sweeps.
+  uint16_t* p2_tables = nullptr;
+  uint16_t* P2Row(int table, int y) const {
+    return p2_tables + (static_cast<size_t>(table) * (height + 1) + y) * (width + 2) + 1;
+  }
+
   const uint8_t* Plane(const uint8_t* b, int p, int y) const {
     return b + (static_cast<size_t>(p) * height + y) * plane_stride;
   }
@@ -108,7 +116,8 @@ void IntensityMix(const Context& c, int y, uint8_t* cost) {
 // post-processing): every volume row is written once and read once, and the volume holds one strip only.
 class Pass {
  public:
-  Pass(const Context& c, int first, int step, int paths) : c_(c), y_(first), first_(first), step_(step) {
+  Pass(const Context& c, int first, int step, int paths)
+      : c_(c), y_(first), first_(first), step_(step), step_horizontal_right_((paths & sgm::kPathRight) != 0) {
     const int w = c.width, dp = c.dp;
     // Row buffers of the vertical and diagonal paths (see PassRowBuffers), in uint16_t units: room for 16-bit
     // costs and, when narrow, the same bytes hold 8-bit ones.
@@ -130,7 +139,6 @@ class Pass {
     a_.d = c.d;
     a_.pad_mask = c.pad_mask.data();
     a_.p1 = static_cast<uint16_t>(c.o->p1);
-    a_.p2_lut = c.p2_lut.data();
     a_.paths = paths;
     // 8-bit path costs when they cannot reach 255 (exact: the same values as 16-bit, twice the lanes).
     a_.narrow = c.k->has_narrow && c.invalid_cost + c.o->p2 <= sgm::kMaxNarrow;
@@ -147,20 +155,33 @@ class Pass {
 
   // Runs `count` rows. Rows inside [store_lo, store_hi) store their sums at volume row (y - volume_y0);
   // rows inside [decide_lo, decide_hi) are decided with the stored sums of the other pass; others warm up.
-  // (Each pass computes its own matching costs: sharing them through memory measured no faster.)
+  // Matching costs: rows inside [store_lo, store_hi) are computed straight into the cost volume (row
+  // y - volume_y0), where the other pass reads them when it decides those rows; rows being decided read them
+  // from there; warm-up rows compute their own.
   void Rows(int count, int store_lo, int store_hi, int decide_lo, int decide_hi, uint16_t* volume, int volume_y0,
-            cv::Mat* disparity, cv::Mat* confidence) {
+            uint8_t* cost_volume, cv::Mat* disparity, cv::Mat* confidence) {
     const int w = c_.width, dp = c_.dp;
     // One row at a time: the kernel can interleave two rows (two horizontal chains), but with the sweep state
     // held in registers that measured ~6% slower than single rows (register spills).
     for (int done = 0; done < count; ++done, y_ += step_) {
       const int y = y_;
-      Costs(y, Cost(0));
+      const bool stored = y >= store_lo && y < store_hi, deciding = y >= decide_lo && y < decide_hi;
+      uint8_t* cost_row =
+          stored || deciding ? cost_volume + static_cast<ptrdiff_t>(y - volume_y0) * w * dp : Cost(0);
+      if (!deciding) Costs(y, cost_row);
       sgm::PassRowArgs r = a_;
-      r.cost = Cost(0);
-      r.grey = c_.grey8_left.ptr<uint8_t>(y);
+      r.cost = cost_row;
       r.first_row = y == first_;
-      r.grey_prev = r.first_row ? r.grey : c_.grey8_left.ptr<uint8_t>(y - step_);
+      r.p2_row[0] = c_.P2Row(0, y) + (step_horizontal_right_ ? 0 : 1);
+      if (step_ > 0) {
+        r.p2_row[1] = c_.P2Row(1, y);
+        r.p2_row[2] = c_.P2Row(2, y);
+        r.p2_row[3] = c_.P2Row(3, y);
+      } else {  // steps from row y + 1: the reverse of the steps into it
+        r.p2_row[1] = c_.P2Row(1, y + 1);
+        r.p2_row[2] = c_.P2Row(3, y + 1) - 1;
+        r.p2_row[3] = c_.P2Row(2, y + 1) + 1;
+      }
       r.h_buf = stereo_detail::Align64(h_buf_[0].data());
       uint16_t* row_out = volume + static_cast<ptrdiff_t>(y - volume_y0) * w * dp;
       r.sum = y >= store_lo && y < store_hi ? row_out : Sum(0);
@@ -199,6 +220,7 @@ class Pass {
 
   const Context& c_;
   int y_, first_, step_;
+  bool step_horizontal_right_;
   size_t ls_;
   Buffer<uint8_t> rrev_, cost_[1];
   std::vector<const uint8_t*> rrev_ptr_, left_ptr_;
@@ -215,6 +237,8 @@ struct StereoSGM::Workspace {
   std::mutex mutex;
   RawBuffer<uint8_t> planes_left, planes_right;
   RawBuffer<uint16_t> volume;  // one strip of summed path costs: upper half from pass A, lower half from B
+  RawBuffer<uint8_t> costs;    // the matching costs of the strip's rows, computed once, read by both passes
+  RawBuffer<uint16_t> p2;      // Context::p2_tables
 };
 
 StereoSGM::StereoSGM(const StereoSGMOptions& options)
@@ -266,17 +290,27 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
   c.rev_span = std::max(c.width, c.width + o.min_disparity + c.dp) + 64 - c.rev_jmin;
   uint8_t* planes_l = ws.planes_left.Get(plane_bytes);
   uint8_t* planes_r = ws.planes_right.Get(static_cast<size_t>(c.nplanes) * c.height * c.rev_span);
+  c.p2_tables = ws.p2.Get(4 * static_cast<size_t>(c.height + 1) * (c.width + 2));
   {
     const int rx = o.census_width / 2, ry = o.census_height / 2;
     cv::Mat pl, pr;
-    cv::copyMakeBorder(g16l, pl, ry, ry, rx, rx + 64, cv::BORDER_REPLICATE);
-    cv::copyMakeBorder(g16r, pr, ry, ry, rx, rx + 64, cv::BORDER_REPLICATE);
+    // 8-bit inputs have 8-bit grey values (grey8 == grey16): the census runs on bytes, twice the lanes.
+    const bool bytes = left.depth() == CV_8U;
+    cv::copyMakeBorder(bytes ? c.grey8_left : g16l, pl, ry, ry, rx, rx + 64, cv::BORDER_REPLICATE);
+    cv::copyMakeBorder(bytes ? c.grey8_right : g16r, pr, ry, ry, rx, rx + 64, cv::BORDER_REPLICATE);
     stereo_detail::ParallelFor(c.height, threads, [&](int y) {
       std::vector<uint8_t> right_row;  // the right planes of row y before reversal
       for (int side = 0; side < 2; ++side) {
         const cv::Mat& padded = side ? pr : pl;
         std::vector<const uint16_t*> rows(o.census_height);
-        for (int i = 0; i < o.census_height; ++i) rows[i] = padded.ptr<uint16_t>(y + i) + rx;
+        std::vector<const uint8_t*> rows8(o.census_height);
+        for (int i = 0; i < o.census_height; ++i) {
+          if (bytes) {
+            rows8[i] = padded.ptr<uint8_t>(y + i) + rx;
+          } else {
+            rows[i] = padded.ptr<uint16_t>(y + i) + rx;
+          }
+        }
         std::vector<uint8_t*> out(c.nplanes);
         if (side == 0) {
           for (int p = 0; p < c.nplanes; ++p)
@@ -285,7 +319,40 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
           right_row.resize(static_cast<size_t>(c.nplanes) * c.plane_stride);
           for (int p = 0; p < c.nplanes; ++p) out[p] = right_row.data() + static_cast<size_t>(p) * c.plane_stride;
         }
-        c.k->census_row(rows.data(), c.width, o.census_width, o.census_height, out.data());
+        if (bytes) {
+          c.k->census_row8(rows8.data(), c.width, o.census_width, o.census_height, out.data());
+        } else {
+          c.k->census_row(rows.data(), c.width, o.census_width, o.census_height, out.data());
+        }
+      }
+      {
+        // P2 tables, row y (and the unused row `height` once).
+        const uint8_t* g = c.grey8_left.ptr<uint8_t>(y);
+        const uint8_t* gp = y > 0 ? c.grey8_left.ptr<uint8_t>(y - 1) : g;
+        const uint16_t* lut = c.p2_lut.data();
+        auto step = [&](int a, int b) { return lut[std::abs(a - b)]; };
+        for (int t = 0; t < 4; ++t) {
+          uint16_t* row = c.P2Row(t, y);
+          row[-1] = row[c.width] = 0;
+          if (y == c.height - 1) std::fill_n(c.P2Row(t, c.height) - 1, c.width + 2, 0);
+        }
+        uint16_t* h = c.P2Row(0, y);
+        uint16_t* v = c.P2Row(1, y);
+        uint16_t* d1 = c.P2Row(2, y);
+        uint16_t* d2 = c.P2Row(3, y);
+        h[0] = 0;
+        for (int x = 1; x < c.width; ++x) h[x] = step(g[x], g[x - 1]);
+        if (y == 0) {
+          std::fill_n(v, c.width, 0);
+          std::fill_n(d1, c.width, 0);
+          std::fill_n(d2, c.width, 0);
+        } else {
+          for (int x = 0; x < c.width; ++x) v[x] = step(g[x], gp[x]);
+          d1[0] = 0;
+          for (int x = 1; x < c.width; ++x) d1[x] = step(g[x], gp[x - 1]);
+          for (int x = 0; x + 1 < c.width; ++x) d2[x] = step(g[x], gp[x + 1]);
+          d2[c.width - 1] = 0;
+        }
       }
       for (int p = 0; p < c.nplanes; ++p) {
         uint8_t* row = planes_r + (static_cast<size_t>(y) * c.nplanes + p) * c.rev_span;  // j = rev_jmin
@@ -317,16 +384,23 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
   size_t max_rows = 0;
   for (const auto& s : strips) max_rows = std::max<size_t>(max_rows, s.end - s.begin);
   uint16_t* volume = ws.volume.Get(max_rows * c.width * c.dp);
+  uint8_t* cost_volume = ws.costs.Get(max_rows * c.width * c.dp + 128);
   for (const sgm::Strip& s : strips) {
     // Pass A runs top-down from the warm-up rows above the strip and stores the upper half [begin, mid); pass B
     // runs bottom-up from below it and stores the lower half [mid, end). Each then carries on into the other's
     // half, deciding those rows from its own sums plus the stored ones.
     const int mid = s.begin + (s.end - s.begin) / 2;
     Pass a(c, s.warm_begin, +1, paths_a), b(c, s.warm_end - 1, -1, paths_b);
-    auto a_first = [&] { a.Rows(mid - s.warm_begin, s.begin, mid, 0, 0, volume, s.begin, nullptr, nullptr); };
-    auto b_first = [&] { b.Rows(s.warm_end - mid, mid, s.end, 0, 0, volume, s.begin, nullptr, nullptr); };
-    auto a_second = [&] { a.Rows(s.end - mid, 0, 0, mid, s.end, volume, s.begin, &disparity, &confidence); };
-    auto b_second = [&] { b.Rows(mid - s.begin, 0, 0, s.begin, mid, volume, s.begin, &disparity, &confidence); };
+    auto a_first = [&] {
+      a.Rows(mid - s.warm_begin, s.begin, mid, 0, 0, volume, s.begin, cost_volume, nullptr, nullptr);
+    };
+    auto b_first = [&] { b.Rows(s.warm_end - mid, mid, s.end, 0, 0, volume, s.begin, cost_volume, nullptr, nullptr); };
+    auto a_second = [&] {
+      a.Rows(s.end - mid, 0, 0, mid, s.end, volume, s.begin, cost_volume, &disparity, &confidence);
+    };
+    auto b_second = [&] {
+      b.Rows(mid - s.begin, 0, 0, s.begin, mid, volume, s.begin, cost_volume, &disparity, &confidence);
+    };
     if (threads >= 2) {
       // Thread B waits for A's half before its second part, and A for B's: one rendezvous in the middle.
       std::mutex m;

@@ -50,6 +50,31 @@ void CensusRow(const uint16_t* const* rows, int width, int win_w, int win_h, uin
   }
 }
 
+// CensusRow on 8-bit grey rows: the same bits when the grey values fit in 8 bits, with twice the lanes.
+void CensusRow8(const uint8_t* const* rows, int width, int win_w, int win_h, uint8_t* const* planes) {
+  const hn::ScalableTag<uint8_t> d8;
+  const int n = static_cast<int>(hn::Lanes(d8));
+  const int rx = win_w / 2, ry = win_h / 2;
+  const int nbits = win_w * win_h - 1;
+  const int nplanes = (nbits + 7) / 8;
+  const auto one = hn::Set(d8, 1);
+  for (int x = 0; x < width; x += n) {
+    const auto centre = hn::LoadU(d8, rows[ry] + x);
+    int bit = 0;
+    for (int p = 0; p < nplanes; ++p) {
+      auto acc = hn::Zero(d8);
+      for (int b = 0; b < 8; ++b, ++bit) {
+        acc = hn::Add(acc, acc);
+        if (bit >= nbits) continue;
+        int k = bit >= (ry * win_w + rx) ? bit + 1 : bit;  // skip the centre
+        const auto nb = hn::LoadU(d8, rows[k / win_w] + x + (k % win_w) - rx);
+        acc = hn::Or(acc, hn::IfThenElseZero(hn::Lt(nb, centre), one));
+      }
+      hn::StoreU(acc, d8, planes[p] + x);
+    }
+  }
+}
+
 void CostRow(const uint8_t* const* left, const uint8_t* const* rrev, int nplanes, int width, int min_disp, int d,
              int dp, uint8_t invalid_cost, uint8_t* cost) {
   const hn::ScalableTag<uint8_t> d8;
@@ -130,9 +155,9 @@ template <class D, class V>
 HWY_INLINE V SlideUp1(D d, V lower, V cur) {
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   (void)d;
-  const __m512i idx = _mm512_set_epi16(30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11,
-                                       10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0, 63);
-  return V{_mm512_permutex2var_epi16(cur.raw, idx, lower.raw)};
+  // Two single-uop shuffles (a two-table word permute is three uops on current cores).
+  const __m512i t = _mm512_alignr_epi32(cur.raw, lower.raw, 12);  // each 128-bit block: the one before it
+  return V{_mm512_alignr_epi8(cur.raw, t, 14)};
 #elif HWY_TARGET == HWY_AVX2
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
@@ -146,31 +171,14 @@ template <class D, class V>
 HWY_INLINE V SlideDown1(D d, V cur, V upper) {
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   (void)d;
-  const __m512i idx = _mm512_set_epi16(32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13,
-                                       12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1);
-  return V{_mm512_permutex2var_epi16(cur.raw, idx, upper.raw)};
+  const __m512i t = _mm512_alignr_epi32(upper.raw, cur.raw, 4);  // each 128-bit block: the one after it
+  return V{_mm512_alignr_epi8(t, cur.raw, 2)};
 #elif HWY_TARGET == HWY_AVX2
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(cur.raw, upper.raw, 0x21);
   return V{_mm256_alignr_epi8(t, cur.raw, 2)};
 #else
   return SlideDownGeneric(d, cur, upper);
-#endif
-}
-
-// SlideUp1 for 32-bit lanes (the right image's sliding window in WtaRow).
-template <class D, class V>
-HWY_INLINE V SlideUp1x32(D d, V lower, V cur) {
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  (void)d;
-  const __m512i idx = _mm512_set_epi32(14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0, 31);
-  return V{_mm512_permutex2var_epi32(cur.raw, idx, lower.raw)};
-#elif HWY_TARGET == HWY_AVX2
-  (void)d;
-  const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
-  return V{_mm256_alignr_epi8(cur.raw, t, 12)};
-#else
-  return SlideUpGeneric(d, lower, cur);
 #endif
 }
 
@@ -227,6 +235,59 @@ HWY_INLINE uint16_t MinLane8(D d, V v) {
   return hn::GetLane(hn::MinOfLanes(dw, m));
 }
 
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+// The u8 minima of up to four 64-lane vectors in one reduction tree: the vectors share the shuffles (each
+// stage halves two vectors into one), about half the instructions of four separate reductions.
+template <int NP, class V>
+HWY_INLINE void MinLanes8Joint(const V* v, uint16_t* out) {
+  static_assert(NP >= 1 && NP <= 4, "up to four vectors");
+  const __m512i a = v[0].raw, b = v[NP > 1 ? 1 : 0].raw;
+  const __m512i c = v[NP > 2 ? 2 : 0].raw, e = v[NP > 3 ? 3 : 0].raw;
+  // 128-bit blocks: [a0..a3] x [b0..b3] -> [a0^a2, a1^a3, b0^b2, b1^b3] (^ = min), same for c, e.
+  const __m512i ab = _mm512_min_epu8(_mm512_shuffle_i64x2(a, b, 0x44), _mm512_shuffle_i64x2(a, b, 0xEE));
+  const __m512i ce = NP > 2 ? _mm512_min_epu8(_mm512_shuffle_i64x2(c, e, 0x44), _mm512_shuffle_i64x2(c, e, 0xEE))
+                            : ab;
+  // -> block k holds 16 partial minima of vector k.
+  __m512i s = _mm512_min_epu8(_mm512_shuffle_i64x2(ab, ce, 0x88), _mm512_shuffle_i64x2(ab, ce, 0xDD));
+  s = _mm512_min_epu8(s, _mm512_shuffle_epi32(s, _MM_PERM_BADC));  // 8 per block, in both qwords
+  s = _mm512_min_epu8(s, _mm512_srli_epi64(s, 32));
+  s = _mm512_min_epu8(s, _mm512_srli_epi64(s, 16));
+  s = _mm512_min_epu8(s, _mm512_srli_epi64(s, 8));  // byte 0 of each qword: the minimum of its block
+#if HWY_TARGET == HWY_AVX3_DL
+  const __m512i gather = _mm512_set_epi32(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x30201000);
+  const uint32_t r = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_permutexvar_epi8(gather, s))));
+  for (int k = 0; k < NP; ++k) out[k] = static_cast<uint16_t>((r >> (8 * k)) & 0xFF);
+#else
+  const uint64_t r = static_cast<uint64_t>(_mm_cvtsi128_si64(_mm512_cvtepi64_epi8(s)));  // qword k -> byte k
+  for (int k = 0; k < NP; ++k) out[k] = static_cast<uint16_t>((r >> (16 * k)) & 0xFF);
+#endif
+}
+#endif
+
+// Whether the horizontal path keeps its previous minimum as a broadcast vector: its dependency chain from one
+// pixel to the next then runs in vector registers only (no trip through a scalar register and back).
+template <typename T>
+constexpr bool kVectorHMin =
+    sizeof(T) == 1 && (HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL || HWY_TARGET == HWY_AVX2);
+
+// The minimum of all u8 lanes, broadcast to every lane (kVectorHMin targets only).
+template <class V>
+HWY_INLINE V MinBroadcast8(V v) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  const __m256i v256 = _mm256_min_epu8(_mm512_castsi512_si256(v.raw), _mm512_extracti64x4_epi64(v.raw, 1));
+  const __m128i v128 = _mm_min_epu8(_mm256_castsi256_si128(v256), _mm256_extracti128_si256(v256, 1));
+  // u16 lanes: low byte min of the pair, high byte 0; then the u16 minimum lands in lane 0.
+  const __m128i m = _mm_minpos_epu16(_mm_min_epu8(v128, _mm_srli_epi16(v128, 8)));
+  return V{_mm512_broadcastb_epi8(m)};
+#elif HWY_TARGET == HWY_AVX2
+  const __m128i v128 = _mm_min_epu8(_mm256_castsi256_si128(v.raw), _mm256_extracti128_si256(v.raw, 1));
+  const __m128i m = _mm_minpos_epu16(_mm_min_epu8(v128, _mm_srli_epi16(v128, 8)));
+  return V{_mm256_broadcastb_epi8(m)};
+#else
+  return v;  // unused
+#endif
+}
+
 // NP paths at one pixel, fused so the cost is loaded once and their sum stored once:
 //   out_k = C + min(prev_k, prev_k(d +- 1) + P1, min_prev_k + P2_k) - min_prev_k,  out_min_k = min(out_k).
 // A path that starts at this pixel passes an all-zero prev (and min 0), which gives out = C.
@@ -236,7 +297,7 @@ HWY_INLINE uint16_t MinLane8(D d, V v) {
 template <typename T, int NP>
 HWY_INLINE void FusedStep(const uint8_t* c, const T* const* prev, const uint16_t* prev_min, const uint16_t* p2,
                           T* const* out, uint16_t* out_min, uint16_t p1, const uint16_t* pad_mask, int d, int dp,
-                          uint16_t* sum) {
+                          uint16_t* sum, hn::Vec<hn::ScalableTag<T>>* h_pminv) {
   const hn::ScalableTag<T> dt;
   using V = hn::Vec<decltype(dt)>;
   const int n = static_cast<int>(hn::Lanes(dt));
@@ -248,6 +309,11 @@ HWY_INLINE void FusedStep(const uint8_t* c, const T* const* prev, const uint16_t
     vmin[k] = vinf;
     vcap[k] = hn::Set(dt, static_cast<T>(std::min<int>(inf, prev_min[k] + p2[k])));
     vpmin[k] = hn::Set(dt, static_cast<T>(prev_min[k]));
+  }
+  if constexpr (kVectorHMin<T>) {
+    // prev_min[0] is not used: the vector holds it (0 at the first pixel, where p2[0] is 0 too).
+    vpmin[0] = *h_pminv;
+    vcap[0] = hn::SaturatedAdd(vpmin[0], hn::Set(dt, static_cast<T>(p2[0])));  // p2 < 255 when narrow
   }
   V h_lower = vinf, h_cur = hn::LoadU(dt, prev[0]);
   // Highway's Iota builds its vector through memory: make it once (only the padded last chunk needs it).
@@ -282,7 +348,7 @@ HWY_INLINE void FusedStep(const uint8_t* c, const T* const* prev, const uint16_t
         lp = SlideDown1(dt, h_cur, h_upper);
       }
       const V t = hn::Min(hn::Min(h_cur, hn::Min(hn::SaturatedAdd(lm, vp1), hn::SaturatedAdd(lp, vp1))), vcap[0]);
-      vals[0] = hn::Add(cv, hn::Sub(t, vpmin[0]));
+      vals[0] = hn::Add(hn::Sub(cv, vpmin[0]), t);  // (C - min) first: off the chain through t
     }
     h_lower = h_cur;
     h_cur = h_upper;
@@ -318,6 +384,15 @@ HWY_INLINE void FusedStep(const uint8_t* c, const T* const* prev, const uint16_t
       hn::StoreU(total, dt, sum + i);
     }
   }
+  if constexpr (kVectorHMin<T>) {
+    *h_pminv = MinBroadcast8(vmin[0]);
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+    if constexpr (NP > 1) MinLanes8Joint<NP - 1>(vmin + 1, out_min + 1);
+#else
+    for (int k = 1; k < NP; ++k) out_min[k] = MinLane8(dt, vmin[k]);
+#endif
+    return;
+  }
   for (int k = 0; k < NP; ++k) {
     if constexpr (sizeof(T) == 1) {
 #if HWY_TARGET != HWY_SCALAR
@@ -346,9 +421,7 @@ class RowSweep {
         p1_(a.p1),
         cost_(a.cost),
         sum_(a.sum),
-        grey_(a.grey),
-        grey_prev_(a.grey_prev),
-        p2_lut_(a.p2_lut),
+        p2h_(a.p2_row[0]),
         pad_mask_(a.pad_mask),
         zeros_(static_cast<const T*>(a.zeros)) {
     hb_[0] = static_cast<T*>(a.h_buf);
@@ -357,6 +430,7 @@ class RowSweep {
     for (int j = 0; j + 1 < NP; ++j) {
       const PathRowBuffers& b = a.rows[row_paths[j]];
       dx_[j] = offsets[row_paths[j]];
+      p2_[j] = a.p2_row[1 + row_paths[j]];
       prev_l_[j] = static_cast<const T*>(b.prev_l) + kOff;
       prev_min_[j] = b.prev_min;
       cur_l_[j] = static_cast<T*>(b.cur_l) + kOff;
@@ -364,6 +438,9 @@ class RowSweep {
     }
   }
 
+  // Interior: not the first row, and 0 < s < w - 1 (every path's previous pixel inside the image), so the
+  // per-path checks drop out of the sweep's scalar work.
+  template <bool kInterior = false>
   HWY_INLINE void Step(int s) {
     const int w = w_, dp = dp_;
     const size_t ls = static_cast<size_t>(dp) + kOff;
@@ -371,43 +448,41 @@ class RowSweep {
     uint16_t prev_min[NP] = {}, p2[NP] = {}, out_min[NP] = {};
     T* out[NP] = {};
     const int x = ascending_ ? s : w - 1 - s;
-    const int xh = ascending_ ? x - 1 : x + 1;  // previous pixel of the horizontal path
-    const bool h_first = s == 0;
-    const uint8_t g = grey_[x];
+    const bool h_first = !kInterior && s == 0;
     prev[0] = h_first ? zeros_ : hb_[s & 1];
     prev_min[0] = h_first ? 0 : h_min_;
-    p2[0] = h_first ? 0 : P2(g, grey_[xh]);
+    p2[0] = h_first ? 0 : p2h_[x];
     out[0] = hb_[(s + 1) & 1];
     for (int j = 0; j + 1 < NP; ++j) {
       const int xp = x + dx_[j];
-      const bool first = first_row_ || xp < 0 || xp >= w;
+      const bool first = !kInterior && (first_row_ || xp < 0 || xp >= w);
       prev[j + 1] = first ? zeros_ : prev_l_[j] + static_cast<size_t>(xp) * ls;
       prev_min[j + 1] = first ? 0 : prev_min_[j][xp];
-      p2[j + 1] = first ? 0 : P2(g, grey_prev_[xp]);
+      p2[j + 1] = first ? 0 : p2_[j][x];
       out[j + 1] = cur_l_[j] + static_cast<size_t>(x) * ls;
     }
     FusedStep<T, NP>(cost_ + static_cast<size_t>(x) * dp, prev, prev_min, p2, out, out_min, p1_, pad_mask_, d_, dp,
-                     sum_ + static_cast<size_t>(x) * dp);
+                     sum_ + static_cast<size_t>(x) * dp, &h_minv_);
     h_min_ = out_min[0];
     for (int j = 0; j + 1 < NP; ++j) cur_min_[j][x] = out_min[j + 1];
   }
 
  private:
   static constexpr size_t kOff = kRowDataOffsetBytes / sizeof(T);  // data offset of a pixel in the row buffers
-  uint16_t P2(uint8_t g, uint8_t g_from) const { return p2_lut_[g > g_from ? g - g_from : g_from - g]; }
 
   int w_, dp_, d_;
   bool ascending_, first_row_;
   uint16_t p1_;
   const uint8_t* cost_;
   uint16_t* sum_;
-  const uint8_t *grey_, *grey_prev_;
-  const uint16_t *p2_lut_, *pad_mask_;
+  const uint16_t *p2h_, *pad_mask_;
   const T* zeros_;
   T* hb_[2];
   uint16_t h_min_ = 0;
+  hn::Vec<hn::ScalableTag<T>> h_minv_ = hn::Zero(hn::ScalableTag<T>());  // kVectorHMin: h_min_ in every lane
   int dx_[NP > 1 ? NP - 1 : 1] = {};  // x offset of each row path's previous pixel
   const T* prev_l_[NP > 1 ? NP - 1 : 1] = {};
+  const uint16_t* p2_[NP > 1 ? NP - 1 : 1] = {};  // P2 row of each row path
   const uint16_t* prev_min_[NP > 1 ? NP - 1 : 1] = {};
   T* cur_l_[NP > 1 ? NP - 1 : 1] = {};
   uint16_t* cur_min_[NP > 1 ? NP - 1 : 1] = {};
@@ -420,7 +495,13 @@ void PassRowsN(const PassRowArgs& a, const PassRowArgs* b, const int* row_paths)
   const int w = a.width;
   RowSweep<T, NP> first(a, row_paths);
   if (!b) {
-    for (int s = 0; s < w; ++s) first.Step(s);
+    if (a.first_row || w < 3) {
+      for (int s = 0; s < w; ++s) first.Step(s);
+    } else {
+      first.Step(0);
+      for (int s = 1; s + 1 < w; ++s) first.template Step<true>(s);
+      first.Step(w - 1);
+    }
     return;
   }
   RowSweep<T, NP> second(*b, row_paths);
@@ -458,25 +539,28 @@ constexpr int kPrefetchPixels = 12;
 
 void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d, int dp, uint16_t* tscratch,
             uint32_t* rscratch, WtaPixel* out, int16_t* right_best) {
-  const hn::ScalableTag<uint32_t> d32;
   const hn::ScalableTag<uint16_t> d16;
   using V = hn::Vec<decltype(d16)>;
-  const int n32 = static_cast<int>(hn::Lanes(d32));
   const int n16 = static_cast<int>(hn::Lanes(d16));
   const V vinf = hn::Set(d16, kInf);
   // Highway's Iota goes through memory (a store-forwarding stall per call): build the index vectors once.
   const V iota16 = hn::Iota(d16, 0);
-  const auto iota32 = hn::Iota(d32, 0);
-  const auto vn32 = hn::Set(d32, static_cast<uint32_t>(n32));
-  // Right image: index q = d_index - x + width - 1 of rscratch holds the best (cost << 16 | d_index) of the
-  // right pixel xr = x - min_disp - d_index = width - 1 - q - min_disp. Pixel x updates q in [W-1-x, W-1-x+dp):
-  // that window lives in `win` (aligned) and slides down one entry per pixel in registers; the entry leaving
-  // it is final. (Updating rscratch in place would reload each fresh store one lane off: a store-forward stall.)
+  // Right image: index q = d_index - x + width - 1 holds the lowest cost (rcost) and its disparity index
+  // (ridx) of the right pixel xr = x - min_disp - d_index = width - 1 - q - min_disp. Pixel x updates q in
+  // [W-1-x, W-1-x+dp): that window lives in wcost / widx (aligned) and slides down one entry per pixel in
+  // registers; the entry leaving it is final. (Updating in place would reload each fresh store one lane off: a
+  // store-forward stall.) Candidates of a right pixel come in order of increasing index, so a strict "less"
+  // keeps the smallest index on ties. 16-bit costs and indices: twice the lanes of packing them into 32 bits.
   const size_t nq = static_cast<size_t>(width) + dp;
-  uint32_t* win = reinterpret_cast<uint32_t*>(tscratch + dp);
-  const auto vall = hn::Set(d32, 0xFFFFFFFFu);
-  for (int i = 0; i < dp; i += n32) hn::StoreU(vall, d32, win + i);
-  rscratch[nq - 1] = 0xFFFFFFFFu;  // the one entry no window reaches
+  uint16_t* rcost = reinterpret_cast<uint16_t*>(rscratch);
+  uint16_t* ridx = rcost + nq;
+  uint16_t* wcost = tscratch + dp;
+  uint16_t* widx = tscratch + 2 * dp;
+  for (int i = 0; i < dp; i += n16) {
+    hn::StoreU(vinf, d16, wcost + i);
+    hn::StoreU(hn::Zero(d16), d16, widx + i);
+  }
+  rcost[nq - 1] = kInf;  // the one entry no window reaches
   for (int x = 0; x < width; ++x) {
     WtaPixel& o = out[x];
     // Still-possible range: 0 <= x - min_disp - i <= width - 1.
@@ -487,18 +571,7 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
     const size_t off = static_cast<size_t>(x) * dp;
     const V vlo = hn::Set(d16, static_cast<uint16_t>(lo)), vhi = hn::Set(d16, static_cast<uint16_t>(hi));
     V vmin = vinf;
-    auto lower = vall;
-    auto jv = iota32;  // disparity indices j, j + 1, ... of the chunk update() takes next
-    // One window chunk (chunks come in order, j = 0, n32, ...): slide in registers (pixel x's window starts
-    // one entry lower), then take the minimum.
-    auto update = [&](int j, hn::Vec<decltype(d32)> t32) {
-      const auto cur = hn::LoadU(d32, win + j);
-      const auto slid = x > 0 ? SlideUp1x32(d32, lower, cur) : cur;
-      lower = cur;
-      const auto packed = hn::Or(hn::ShiftLeft<16>(t32), jv);
-      jv = hn::Add(jv, vn32);
-      hn::StoreU(hn::Min(slid, packed), d32, win + j);
-    };
+    V lower_c = vinf, lower_i = hn::Zero(d16);
     for (int i = 0; i < dp; i += n16) {
       V v = hn::LoadU(d16, a + off + i);
       if (b) {
@@ -512,17 +585,23 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
       }
       hn::StoreU(v, d16, tscratch + i);
       vmin = hn::Min(vmin, v);
-#if HWY_TARGET == HWY_SCALAR
-      update(i, hn::PromoteTo(d32, v));
-#else
-      const hn::Rebind<uint16_t, decltype(d32)> d16h;
-      update(i, hn::PromoteTo(d32, hn::LowerHalf(d16h, v)));
-      update(i + n32, hn::PromoteTo(d32, hn::UpperHalf(d16h, v)));
-#endif
+      // The window chunk, slid in registers (pixel x's window starts one entry lower), then updated.
+      const V cur_c = hn::LoadU(d16, wcost + i), cur_i = hn::LoadU(d16, widx + i);
+      const V slid_c = x > 0 ? SlideUp1(d16, lower_c, cur_c) : cur_c;
+      const V slid_i = x > 0 ? SlideUp1(d16, lower_i, cur_i) : cur_i;
+      lower_c = cur_c;
+      lower_i = cur_i;
+      const auto better = hn::Lt(v, slid_c);
+      hn::StoreU(hn::IfThenElse(better, v, slid_c), d16, wcost + i);
+      hn::StoreU(hn::IfThenElse(better, hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i))), slid_i), d16,
+                 widx + i);
     }
-    // The entry that left the window (old top lane, now the top lane of `lower`) is final: store the whole
+    // The entry that left the window (old top lane, now the top lane of `lower_*`) is final: store the whole
     // chunk so that lane lands at W-1-x+dp; the lanes below it are rewritten later by the next pixels.
-    if (x > 0) hn::StoreU(lower, d32, rscratch + (width - 1 - x + dp) - (n32 - 1));
+    if (x > 0) {
+      hn::StoreU(lower_c, d16, rcost + (width - 1 - x + dp) - (n16 - 1));
+      hn::StoreU(lower_i, d16, ridx + (width - 1 - x + dp) - (n16 - 1));
+    }
     if (none) {
       o = WtaPixel{-1, kInf, kInf, kInf, kInf};
       continue;
@@ -559,21 +638,19 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
     }
     o.second = MinLane(d16, vsec);
   }
-  std::copy(win, win + dp, rscratch);  // the last window: q in [0, dp)
+  std::copy(wcost, wcost + dp, rcost);  // the last window: q in [0, dp)
+  std::copy(widx, widx + dp, ridx);
   for (int xr = 0; xr < width; ++xr) {
     const long qi = static_cast<long>(width) - 1 - xr - min_disp;
     int16_t best = -1;
-    if (qi >= 0 && qi < static_cast<long>(nq)) {
-      const uint32_t v = rscratch[qi];
-      if ((v >> 16) != kInf) best = static_cast<int16_t>(v & 0xFFFF);
-    }
+    if (qi >= 0 && qi < static_cast<long>(nq) && rcost[qi] != kInf) best = static_cast<int16_t>(ridx[qi]);
     right_best[xr] = best;
   }
 }
 
 const Kernels* GetTargetKernels() {
   static const Kernels k = {hwy::TargetName(HWY_TARGET), static_cast<int>(hn::Lanes(hn::ScalableTag<uint8_t>())),
-                            HWY_TARGET != HWY_SCALAR, &CensusRow, &CostRow, &PassRows, &WtaRow};
+                            HWY_TARGET != HWY_SCALAR, &CensusRow, &CensusRow8, &CostRow, &PassRows, &WtaRow};
   return &k;
 }
 

@@ -38,9 +38,10 @@ struct PassRowArgs {
   int width, dp, d;           // image width, padded and real disparity counts
   const uint16_t* pad_mask;   // dp entries: 0 for d < this->d, kInf for padding lanes
   uint16_t p1;
-  const uint16_t* p2_lut;     // 256 entries: P2 for an intensity step |dI| (8-bit scale)
-  const uint8_t* grey;        // width, this row (8-bit scale)
-  const uint8_t* grey_prev;   // width, previous row of the pass (unused when first_row)
+  // P2 of the step into pixel x of this row along each path, p2_row[k][x]: k = 0 the horizontal path (from
+  // its previous pixel; not read at the first one), 1..3 the vertical and diagonal A / B paths (from the
+  // previous row; not read when first_row or when that pixel is outside the image). Precomputed per image.
+  const uint16_t* p2_row[4];
   bool first_row;
   int paths;                  // PathFlags: exactly one of kPathRight / kPathLeft, any of the others
   PathRowBuffers rows[3];     // vertical, diag A, diag B
@@ -67,6 +68,8 @@ struct Kernels {
   // x in [-rx, width + rx + 64)), bit k of the descriptor compares window pixel k with the centre.
   // Writes planes[p][x] for p < ceil((w*h - 1) / 8), x in [0, round_up(width, 64)).
   void (*census_row)(const uint16_t* const* rows, int width, int win_w, int win_h, uint8_t* const* planes);
+  // census_row on 8-bit rows (the same descriptors when every grey value fits in 8 bits).
+  void (*census_row8)(const uint8_t* const* rows, int width, int win_w, int win_h, uint8_t* const* planes);
   // Hamming costs of one row: left planes at x, right planes reversed (rrev[p][j] = right[p][width-1-j]
   // for j in [min_j, max_j), padded outside the image). cost[x * dp + d] for d < dp; d outside the
   // still-possible range gets invalid_cost.
