@@ -9,6 +9,7 @@ target_sources(stereorig PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/frame_assembler.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/frames.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/color_convert.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/yuv422_kernels.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/directory_recorder.cpp
 )
 # Internal headers are included as "devices/..." from cpp/src.

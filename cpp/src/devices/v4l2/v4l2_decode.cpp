@@ -1,5 +1,7 @@
 #include "devices/v4l2/v4l2_decode.h"
 
+#include "devices/yuv422_kernels.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -93,40 +95,14 @@ PixelFormat DeliveredFormat(NativeFormat format, bool keep_raw) {
 
 void Yuv422ToRgb(const std::uint8_t* src, std::size_t src_stride, int width, int height, bool uyvy,
                  const YuvSpec& spec, std::uint8_t* dst, std::size_t dst_stride) {
-  // The fixed-point products per byte value, and a clamp table over every sum they can reach
-  // (|y| < 300, |chroma| < 260 levels), so the inner loop only adds, shifts and looks up.
-  const YuvCoefficients k = Coefficients(spec);
-  int y_of[256], rv_of[256], gu_of[256], gv_of[256], bu_of[256];
-  for (int i = 0; i < 256; ++i) {
-    y_of[i] = k.y_scale * (i - k.y_offset) + 32768;  // + rounding
-    rv_of[i] = k.rv * (i - 128);
-    gu_of[i] = -k.gu * (i - 128);
-    gv_of[i] = -k.gv * (i - 128);
-    bu_of[i] = k.bu * (i - 128);
-  }
-  constexpr int kBias = 640;
-  std::uint8_t clamp[2 * kBias + 256];
-  for (int i = 0; i < 2 * kBias + 256; ++i) clamp[i] = static_cast<std::uint8_t>(std::clamp(i - kBias, 0, 255));
-  const std::uint8_t* lut = clamp + kBias;
-  const int iy0 = uyvy ? 1 : 0, iu = uyvy ? 0 : 1, iy1 = uyvy ? 3 : 2, iv = uyvy ? 2 : 3;
+  const YuvCoefficients c = Coefficients(spec);
+  const Yuv422Coefficients k{c.y_offset, c.y_scale, c.rv, c.gu, c.gv, c.bu};
   auto rows = [&](const cv::Range& range) {
-    for (int r = range.start; r < range.end; ++r) {
-      const std::uint8_t* s = src + static_cast<std::size_t>(r) * src_stride;
-      std::uint8_t* d = dst + static_cast<std::size_t>(r) * dst_stride;
-      for (int x = 0; x + 1 < width; x += 2, s += 4, d += 6) {
-        const int dr = rv_of[s[iv]], dg = gu_of[s[iu]] + gv_of[s[iv]], db = bu_of[s[iu]];
-        const int y0 = y_of[s[iy0]], y1 = y_of[s[iy1]];
-        d[0] = lut[(y0 + dr) >> 16];
-        d[1] = lut[(y0 + dg) >> 16];
-        d[2] = lut[(y0 + db) >> 16];
-        d[3] = lut[(y1 + dr) >> 16];
-        d[4] = lut[(y1 + dg) >> 16];
-        d[5] = lut[(y1 + db) >> 16];
-      }
-    }
+    Yuv422ToRgbRows(src, src_stride, width, range.start, range.end, uyvy, k, dst, dst_stride);
   };
-  // Row bands on OpenCV's thread pool (as its own cvtColor does).
-  if (height >= 64) cv::parallel_for_(cv::Range(0, height), rows, height / 32.0);
+  // Row bands on OpenCV's thread pool (as its own cvtColor does) for large frames; a VGA frame is about
+  // 0.1 ms of SIMD work, less than waking the pool's threads costs.
+  if (static_cast<long>(width) * height >= 1280L * 720) cv::parallel_for_(cv::Range(0, height), rows, height / 64.0);
   else rows(cv::Range(0, height));
 }
 
