@@ -1,29 +1,35 @@
 """The V4L2 backend against a real kernel driver: vivid in the test VM.
 
 Runs INSIDE the VM only (`scripts/v4l2_vm/run --pythonpath build/<you>-site -- pytest -q tests/test_v4l2.py`,
-`make test-v4l2`); tests/conftest.py keeps it out of the host's pytest run. Without /dev/video0 and
-/dev/video1 every test FAILS (a VM that lost its devices is a broken setup, not a reason to skip).
+`make test-v4l2`); tests/conftest.py keeps it out of the host's pytest run. Without /dev/video0..2 every test
+FAILS (a VM that lost its devices is a broken setup, not a reason to skip).
 
-vivid's webcam input: YUYV and some 70 other formats, sizes 320x180 .. 3840x2160; 640x480 runs at most at
-25 fps, 640x360 at 30 (hence the sizes used below). Its "100% Colorbar" test pattern has eight vertical bars,
+vivid's webcam input (video0, video1): YUYV and some 70 other formats, sizes 320x180 .. 3840x2160; 640x480 runs
+at most at 25 fps, 640x360 at 30 (hence the sizes used below). video2 has an S-Video input: with the NTSC
+standard it runs 640x480 at 30000/1001 fps. Its "100% Colorbar" test pattern has eight vertical bars,
 white, yellow, cyan, green, magenta, red, blue, black, each W/8 wide: decoded colours are checked at bar
 centres.
 """
 from __future__ import annotations
 
+import csv
 import os
 import re
+import subprocess
+import sys
 import time
 from pathlib import Path
 from typing import Iterator
+from urllib.parse import quote
 
 import numpy as np
 import pytest
 
 import stereorig
 
-DEVICES = ["/dev/video0", "/dev/video1"]
+DEVICES = ["/dev/video0", "/dev/video1", "/dev/video2"]
 URI = "v4l2:///dev/video0"
+SVIDEO = "v4l2:///dev/video2"
 BARS = np.array([(255, 255, 255), (255, 255, 0), (0, 255, 255), (0, 255, 0), (255, 0, 255), (255, 0, 0),
                  (0, 0, 255), (0, 0, 0)], dtype=float)
 
@@ -64,7 +70,7 @@ def bar_samples(image: np.ndarray) -> np.ndarray:
 
 def test_enumeration_lists_both_vivid_capture_nodes_with_their_modes() -> None:
     found = {d.uri: d for d in stereorig.list_devices() if d.backend == "v4l2"}
-    assert set(found) == {"v4l2:///dev/video0", "v4l2:///dev/video1"}
+    assert set(found) == {"v4l2:///dev/video0", "v4l2:///dev/video1", SVIDEO}
     info = found[URI]
     assert info.vendor == "vivid" and "vivid" in info.name.lower()
     assert info.serial.startswith("platform:vivid")
@@ -336,3 +342,191 @@ def test_two_devices_stream_together_and_reopen_repeatedly() -> None:
             b.start()
             fa, fb = a.read(2.0).color, b.read(2.0).color
             assert abs(fa.timestamp - fb.timestamp) < 1.0
+
+
+def kernel_rate(frames: "list[stereorig.Frame]") -> "tuple[float, np.ndarray, np.ndarray]":
+    """(rate from kernel timestamps, sequence steps, timestamp steps) of consecutive frames."""
+    index = np.array([f.index for f in frames])
+    stamps = np.array([f.timestamp for f in frames])
+    return (index[-1] - index[0]) / (stamps[-1] - stamps[0]), np.diff(index), np.diff(stamps)
+
+
+def test_svideo_input_with_the_ntsc_standard_streams_640x480_yuyv_at_29_97_fps() -> None:
+    ntsc = 30000 / 1001
+    with stereorig.open(SVIDEO, standard="NTSC", width=640, height=480, fps=30, format="YUYV", buffers=8) as d:
+        d.set_control("timestamp_source", menu_index(d, "timestamp_source", "Start of Exposure"))
+        # fps=30 selects the standard's 29.97 (a rate matches within 0.5 %), and the driver applies it.
+        assert d.info.streams["color"].default_mode == stereorig.VideoMode(640, 480, ntsc, "yuyv")
+        d.start()
+        assert d.active_modes["color"] == stereorig.VideoMode(640, 480, ntsc, "yuyv")
+        for _ in range(10):  # warm-up: vivid resyncs (jumps its sequence) once or twice after the start here
+            d.read(2.0)
+        frames = [d.read(2.0).color for _ in range(61)]
+        stats = d.stats
+    rate, steps, period = kernel_rate(frames)
+    skipped = int((steps - 1).sum())
+    print(f"\nvivid S-Video NTSC 640x480 YUYV: {rate:.3f} fps from kernel timestamps, "
+          f"sequence numbers skipped by the driver: {skipped}")
+    # Generating interlaced 640x480 frames is the emulated CPU's heaviest vivid load: the driver skips sequence
+    # numbers when its thread is late (up to a fifth under a busy host). stereorig drops none, and every gap
+    # is one the kernel timestamps show too.
+    assert stats.dropped == 0
+    assert np.all(steps >= 1) and skipped <= 12, f"sequence {[f.index for f in frames]}"
+    # The emulated CPU makes vivid's frame timing jitter by a few ms (its thread wakes late): most periods lie
+    # near 1001/30000 s, and the rate over the run is NTSC's.
+    per_frame = period / steps
+    assert np.mean(np.abs(per_frame - 1 / ntsc) < 0.25 / ntsc) >= 0.9, per_frame.tolist()
+    assert abs(rate - ntsc) < 0.3
+    assert frames[0].data.shape == (480, 640, 3)
+
+
+def test_input_and_standard_options_fail_clearly() -> None:
+    with pytest.raises(ValueError, match="standard: expected one of NTSC"):
+        stereorig.open(SVIDEO, standard="NTCS")
+    with pytest.raises(stereorig.DeviceError, match=r"cannot select input 3.*0: S-Video 0"):
+        stereorig.open(SVIDEO, input=3)
+    with pytest.raises(stereorig.DeviceError, match="no analogue standards"):
+        stereorig.open(URI, standard="PAL")  # a webcam input
+    with stereorig.open(SVIDEO, input=0, standard="PAL") as pal:  # the 25 fps standard
+        assert pal.info.streams["color"].default_mode.fps == 25
+    with stereorig.open(SVIDEO, standard="ntsc") as ntsc:  # it stays set in the driver; names in any case
+        assert ntsc.info.streams["color"].default_mode.fps == pytest.approx(30000 / 1001)
+
+
+RIG_SIDE = {"width": "640", "height": "360", "fps": "30", "format": "YUYV"}
+
+
+def rig_uri(**options: str) -> str:
+    """stereo:// over video0 (left) and video1 (right) at 640x360 YUYV 30 fps, the side URIs percent-encoded."""
+    side = "&".join(f"{k}={v}" for k, v in RIG_SIDE.items())
+    query = {"left": f"v4l2:///dev/video0?{side}", "right": f"v4l2:///dev/video1?{side}", **options}
+    return "stereo://?" + "&".join(f"{k}={quote(v, safe='/:')}" for k, v in query.items())
+
+
+def test_rig_pairs_the_two_cameras_by_kernel_timestamp_and_reports_the_skew() -> None:
+    with stereorig.open(rig_uri()) as rig:
+        assert set(rig.streams) == {"color"}
+        rig.start()
+        for _ in range(3):
+            rig.read(2.0)
+        pairs = [rig.read(2.0) for _ in range(45)]
+        stats = rig.stats
+    skews = np.array([p.skew for p in pairs])
+    print(f"\nrig video0+video1 640x360@30: skew {np.median(skews) * 1e3:+.2f} ms "
+          f"(min {skews.min() * 1e3:+.2f}, max {skews.max() * 1e3:+.2f} ms; vivid's timing jitters under the emulated CPU), "
+          f"pairs {stats.frame_sets}, unpaired frames {stats.unpaired}")
+    for p in pairs:
+        assert (p.left.sensor, p.right.sensor) == (0, 1)
+        assert p.skew == pytest.approx(p.right.timestamp - p.left.timestamp, abs=1e-9)
+        assert abs(p.skew) <= 0.5 / 30 + 1e-6  # the default tolerance: half a frame period
+        assert p.left.data.shape == p.right.data.shape == (360, 640, 3)
+    # Each camera's frames come in order, each at most once, and a pair never reuses a frame.
+    for side in ("left", "right"):
+        index = np.array([getattr(p, side).index for p in pairs])
+        assert np.all(np.diff(index) >= 1), (side, index.tolist())
+    # Under the emulated CPU each vivid instance's frame timing jitters by up to a period on its own, so the
+    # skew wanders across the tolerance and many frames find no partner (counted, not paired).
+    assert np.all(np.diff([p.left.timestamp for p in pairs]) > 0)
+    assert stats.dropped == 0 and stats.frame_sets >= 48
+
+
+def test_rig_with_a_tight_tolerance_drops_the_frames_without_a_partner() -> None:
+    with stereorig.open(rig_uri(tolerance="0.004")) as rig:
+        rig.start()
+        got = []
+        deadline = time.monotonic() + 3.0
+        while time.monotonic() < deadline and len(got) < 10:
+            try:
+                got.append(rig.read(0.5))
+            except stereorig.DeviceTimeout:
+                pass
+        stats = rig.stats
+    # Either the phase happens to lie within 4 ms (pairs, every one within the tolerance) or no frame has a
+    # partner (every frame counted as unpaired): nothing outside the tolerance is ever paired.
+    assert all(abs(p.skew) <= 0.004 + 1e-9 for p in got)
+    if not got:
+        assert stats.unpaired >= 20
+    assert stats.dropped == 0
+
+
+def test_rig_recording_plays_back_the_same_pairs(tmp_path: Path) -> None:
+    out = tmp_path / "rig"
+    live = []
+    with stereorig.open(rig_uri()) as rig, stereorig.DirectoryRecorder(str(out)) as recorder:
+        rig.start()
+        for _ in range(3):
+            rig.read(2.0)
+        for _ in range(12):
+            pair = rig.read(2.0)
+            recorder.write(pair)
+            live.append((pair.left.timestamp, pair.right.timestamp, pair.skew, pair.left.data.copy(),
+                         pair.right.data.copy()))
+    assert sorted(p.name for p in out.iterdir()) == ["color", "color_1", "frames.csv"]
+    with stereorig.open(f"playback://{out}", speed=0) as player:
+        player.start()
+        replayed = list(player)
+    assert len(replayed) == len(live)
+    for (lt, rt, skew, left, right), p in zip(live, replayed):
+        assert (p.left.timestamp, p.right.timestamp) == (pytest.approx(lt, abs=1e-6), pytest.approx(rt, abs=1e-6))
+        assert p.skew == pytest.approx(skew, abs=2e-6)
+        np.testing.assert_array_equal(p.left.data, left)
+        np.testing.assert_array_equal(p.right.data, right)
+
+
+def test_record_command_records_the_rig(tmp_path: Path) -> None:
+    out = tmp_path / "rec"
+    proc = subprocess.run([sys.executable, "-m", "stereorig", "record", rig_uri(), "-o", str(out), "--frames", "20",
+                           "--streams", "color"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    rows = list(csv.DictReader(open(out / "frames.csv")))
+    assert len(rows) == 40 and {r["stream"] for r in rows} == {"color", "color_1"}
+    with stereorig.open(f"playback://{out}", speed=0) as player:
+        player.start()
+        pairs = list(player)
+    assert len(pairs) == 20 and all(abs(p.skew) <= 0.5 / 30 for p in pairs)
+
+
+# An ioctl interposer (LD_PRELOAD) that fails the first VIDIOC_STREAMON with ENOSPC, as uvcvideo does when the
+# USB controller cannot reserve the isochronous bandwidth (two webcams on one bus). vivid cannot run out of
+# bandwidth, so this is how the real driver's error reaches the backend here.
+ENOSPC_SHIM = r"""
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <errno.h>
+#include <stdarg.h>
+#include <linux/videodev2.h>
+static int failed;
+int ioctl(int fd, unsigned long request, ...) {
+  va_list ap; va_start(ap, request); void* arg = va_arg(ap, void*); va_end(ap);
+  static int (*real)(int, unsigned long, void*);
+  if (!real) real = (int (*)(int, unsigned long, void*))dlsym(RTLD_NEXT, "ioctl");
+  if (request == VIDIOC_STREAMON && !failed) { failed = 1; errno = ENOSPC; return -1; }
+  return real(fd, request, arg);
+}
+"""
+
+ENOSPC_CHILD = r"""
+import stereorig
+cam = stereorig.open("v4l2:///dev/video0", width=640, height=360, fps=30, format="YUYV")
+try:
+    cam.start()
+except stereorig.DeviceError as e:
+    print("ERROR:", e)
+assert not cam.is_streaming
+cam.start()  # the bus has room again: the same device streams
+print("FRAME", cam.read(2.0).color.data.shape)
+"""
+
+
+def test_enospc_on_streamon_is_a_device_error_with_advice(tmp_path: Path) -> None:
+    (tmp_path / "shim.c").write_text(ENOSPC_SHIM)
+    cc = subprocess.run(["cc", "-shared", "-fPIC", "-O1", "-o", str(tmp_path / "shim.so"), str(tmp_path / "shim.c"),
+                         "-ldl"], capture_output=True, text=True)
+    assert cc.returncode == 0, cc.stderr
+    proc = subprocess.run([sys.executable, "-c", ENOSPC_CHILD], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "LD_PRELOAD": str(tmp_path / "shim.so")})
+    assert proc.returncode == 0, proc.stderr
+    error = next(line for line in proc.stdout.splitlines() if line.startswith("ERROR:"))
+    for advice in ["No space left on device", "bandwidth", "format=MJPG", "lower resolution", "lower frame rate"]:
+        assert advice in error, error
+    assert "FRAME (360, 640, 3)" in proc.stdout

@@ -74,15 +74,23 @@ std::string ToString(const VideoMode& mode) {
          PixelFormatName(mode.format);
 }
 
+bool FrameRateMatches(double offered, double requested) {
+  return requested <= 0 || std::abs(offered - requested) <= 5e-3 * requested;
+}
+
 VideoMode SelectMode(const std::vector<VideoMode>& modes, const ModeRequest& request, const std::string& uri,
                      StreamType stream) {
+  const VideoMode* best = nullptr;
   for (const VideoMode& m : modes) {
     if (request.width && m.width != request.width) continue;
     if (request.height && m.height != request.height) continue;
-    if (request.fps > 0 && std::abs(m.fps - request.fps) > 1e-6 * request.fps) continue;
+    if (!FrameRateMatches(m.fps, request.fps)) continue;
     if (request.format && m.format != *request.format) continue;
-    return m;
+    if (!best) best = &m;
+    if (request.fps <= 0) break;  // the first listed one
+    if (std::abs(m.fps - request.fps) < std::abs(best->fps - request.fps)) best = &m;
   }
+  if (best) return *best;
   std::ostringstream os;
   os << uri << ": unsupported " << StreamName(stream) << " mode ";
   os << (request.width ? std::to_string(request.width) : "*") << "x"

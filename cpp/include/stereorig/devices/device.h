@@ -56,13 +56,17 @@ struct VideoMode {
 std::string ToString(const VideoMode& mode);  // "640x480@30 depth_1mm"
 
 // A request for a mode: unset fields match anything. The backend picks the first listed mode that matches.
+// A frame rate matches within 0.5 %, so fps=30 finds a 30000/1001 (29.97, NTSC) mode and fps=60 a 59.94 one;
+// among several matching rates the nearest wins.
 struct ModeRequest {
   int width = 0;
   int height = 0;
   double fps = 0;
   std::optional<PixelFormat> format;
 };
-// The first of `modes` matching `request`; throws DeviceError naming the uri, the stream and the modes offered.
+// Whether an offered rate matches a requested one (requested <= 0: any rate).
+bool FrameRateMatches(double offered, double requested);
+// The first of `modes` matching `request` (the nearest rate when several match); throws DeviceError naming the uri, the stream and the modes offered.
 VideoMode SelectMode(const std::vector<VideoMode>& modes, const ModeRequest& request, const std::string& uri,
                      StreamType stream);
 

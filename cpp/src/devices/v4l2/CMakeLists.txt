@@ -16,6 +16,7 @@ target_sources(stereorig PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_formats.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_enumerate.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_controls.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_inputs.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_device.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/v4l2_backend.cpp
 )

@@ -14,6 +14,7 @@
 
 #include "devices/options.h"
 #include "devices/v4l2/v4l2_formats.h"
+#include "devices/v4l2/v4l2_inputs.h"
 #include "stereorig/camera/io.h"
 #include "stereorig/core/error.h"
 
@@ -53,7 +54,7 @@ std::string NodeList() {
 
 bool Matches(const VideoMode& m, const ModeRequest& r) {
   return (!r.width || m.width == r.width) && (!r.height || m.height == r.height) &&
-         (r.fps <= 0 || std::abs(m.fps - r.fps) <= 1e-6 * r.fps) && (!r.format || m.format == *r.format);
+         FrameRateMatches(m.fps, r.fps) && (!r.format || m.format == *r.format);
 }
 
 }  // namespace
@@ -78,6 +79,9 @@ V4l2Device::V4l2Device(const Uri& uri, const DeviceOptions& options)
   Require(yuv_range_ == "auto" || yuv_range_ == "full" || yuv_range_ == "limited", "yuv_range",
           "'auto' (what the driver reports), 'full' or 'limited', got '" + yuv_range_ + "' (" + uri_ + ")");
   calibration_path_ = reader.String("calibration", "");
+  const int input = reader.Int("input", -1);
+  Require(input >= -1, "input", "an input index >= 0, got " + std::to_string(input) + " (" + uri_ + ")");
+  const std::string standard = reader.String("standard", "");
   reader.RequireAllUsed();
   if (!calibration_path_.empty()) calibration_ = LoadCamera(calibration_path_);  // FormatError names the file
 
@@ -99,6 +103,10 @@ V4l2Device::V4l2Device(const Uri& uri, const DeviceOptions& options)
                         (mplane ? "a multi-planar capture node, which this backend does not read"
                                 : "not a video-capture node with streaming I/O (an output, metadata or radio node?)"));
     }
+    // The input and the standard decide the sizes and rates the node offers: select them first. Both are
+    // driver state that stays after close, as with v4l2-ctl.
+    if (input >= 0) SelectInput(fd_, input, uri_);
+    if (!standard.empty()) SelectStandard(fd_, standard, uri_);
     all_modes_ = EnumerateModes(fd_);
     for (const NativeMode& m : all_modes_)
       if (m.listed) modes_.push_back(m);
@@ -142,8 +150,14 @@ const NativeMode& V4l2Device::Choose(const ModeRequest& request) const {
     for (const NativeMode* m : candidates)
       if (m->mode == info_.streams[0].default_mode) return *m;
   }
-  for (const NativeMode* m : candidates)
-    if (Matches(m->mode, r)) return *m;
+  const NativeMode* best = nullptr;  // the first match, or the nearest rate when one was asked for
+  for (const NativeMode* m : candidates) {
+    if (!Matches(m->mode, r)) continue;
+    if (!best) best = m;
+    if (r.fps <= 0) break;
+    if (std::abs(m->mode.fps - r.fps) < std::abs(best->mode.fps - r.fps)) best = m;
+  }
+  if (best) return *best;
   std::vector<VideoMode> offered;
   for (const NativeMode* m : candidates) offered.push_back(m->mode);
   SelectMode(offered, r, uri_, StreamOf(modes_));  // throws DeviceError listing the modes

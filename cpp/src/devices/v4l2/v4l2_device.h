@@ -21,7 +21,8 @@ namespace stereorig::devices::v4l2 {
 class V4l2Device final : public Device {
  public:
   // Opens v4l2:///dev/videoN (or v4l2://N, or v4l2:// for the first capture node). Options: width, height,
-  // fps, format (the default mode request), buffers (2..32, default 4), raw, yuv_range, calibration.
+  // fps, format (the default mode request), buffers (2..32, default 4), raw, yuv_range, calibration, input
+  // (VIDIOC_S_INPUT index), standard (NTSC, PAL, ...: analogue inputs).
   V4l2Device(const Uri& uri, const DeviceOptions& options);
   ~V4l2Device() override;
 
