@@ -17,6 +17,9 @@ pybind11_add_module(_core MODULE
   stereo_rectify.cpp
   devices.cpp
   devices_color.cpp
+  depth.cpp
+  depth_structured_light.cpp
+  depth_calibration.cpp
 )
 target_link_libraries(_core PRIVATE stereorig)
 target_compile_definitions(_core PRIVATE STEREORIG_VERSION_INFO="${PROJECT_VERSION}")

@@ -19,4 +19,7 @@ PYBIND11_MODULE(_core, m) {
   b::init_stereo_rectify(m);
   b::init_devices(m);
   b::init_devices_color(m);
+  b::init_depth(m);
+  b::init_depth_structured_light(m);
+  b::init_depth_calibration(m);
 }

@@ -14,4 +14,7 @@ void init_stereo_geometry(pybind11::module_& m);
 void init_stereo_rectify(pybind11::module_& m);
 void init_devices(pybind11::module_& m);
 void init_devices_color(pybind11::module_& m);
+void init_depth(pybind11::module_& m);
+void init_depth_structured_light(pybind11::module_& m);
+void init_depth_calibration(pybind11::module_& m);
 }  // namespace stereorig::py_bindings

@@ -26,6 +26,7 @@ add_library(stereorig::stereorig ALIAS stereorig)
 add_subdirectory(src/calib)
 add_subdirectory(src/stereo)
 add_subdirectory(src/devices)
+add_subdirectory(src/depth)
 target_include_directories(stereorig PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>"

@@ -34,7 +34,15 @@ add_executable(bench_stereo_calibration bench_stereo_calibration.cpp)
 target_link_libraries(bench_stereo_calibration PRIVATE opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
 target_compile_options(bench_stereo_calibration PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(bench_stereo_calibration PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
+# cv::stereoCalibrate on the IR + colour corners of benchmarks/_depth_calibration_table.py (depth-camera extrinsics).
+add_executable(bench_depth_calibration bench_depth_calibration.cpp)
+target_link_libraries(bench_depth_calibration PRIVATE opencv_calib3d opencv_core)
+target_compile_options(bench_depth_calibration PRIVATE -Wall -Wextra -Wpedantic)
 # Frame-set delivery in C++ (the floor for benchmarks/devices.py's Python loop on the same recording).
 add_executable(bench_devices bench_devices.cpp)
 target_link_libraries(bench_devices PRIVATE stereorig)
 target_compile_options(bench_devices PRIVATE -Wall -Wextra -Wpedantic)
+# Speckle decoding (structured light) vs OpenCV StereoBM / StereoSGBM: benchmarks/structured_light.py runs it.
+add_executable(bench_structured_light bench_structured_light.cpp)
+target_link_libraries(bench_structured_light PRIVATE stereorig opencv_calib3d opencv_imgproc opencv_core)
+target_compile_options(bench_structured_light PRIVATE -Wall -Wextra -Wpedantic)

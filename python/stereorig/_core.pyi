@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BackendInfo', 'Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'ControlInfo', 'Detection', 'Device', 'DeviceError', 'DeviceInfo', 'DeviceStats', 'DeviceTimeout', 'DirectoryRecorder', 'Error', 'FormatError', 'Frame', 'FrameSet', 'InvalidArgumentError', 'Rigid3', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'StreamInfo', 'Target', 'TargetKind', 'Undistorter', 'VideoMode', 'calibrate_camera', 'decompose_essential', 'depth_resolution', 'detect', 'detect_calibration_format', 'detect_many', 'device_backends', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fundamental_seven_point', 'imread', 'imwrite', 'load_calibration', 'load_camera', 'matrix_to_euler', 'matrix_to_rodrigues', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'stereo_calibrate', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate']
+__all__: list[str] = ['BackendInfo', 'Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'ControlInfo', 'DepthCameraCalibration', 'DepthColorRegistration', 'DepthCorrection', 'DepthCorrectionFit', 'DepthErrorModel', 'DepthRayTable', 'Detection', 'Device', 'DeviceError', 'DeviceInfo', 'DeviceStats', 'DeviceTimeout', 'DirectoryRecorder', 'Error', 'FormatError', 'Frame', 'FrameSet', 'InvalidArgumentError', 'KINECT_RAW_C0', 'KINECT_RAW_C1', 'Rigid3', 'Scene', 'SpeckleDecoder', 'SpeckleProjector', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'StreamInfo', 'Target', 'TargetKind', 'Undistorter', 'VideoMode', 'apply_depth_correction', 'calibrate_camera', 'decompose_essential', 'depth_quantization_step', 'depth_resolution', 'depth_to_kinect_raw_image', 'depth_to_kinect_raw_scalar', 'depth_to_points', 'depth_uncertainty', 'detect', 'detect_calibration_format', 'detect_many', 'device_backends', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fit_depth_correction', 'fit_depth_correction_from_planes', 'fundamental_seven_point', 'imread', 'imwrite', 'ir_to_8bit', 'kinect_raw_to_depth_image', 'kinect_raw_to_depth_scalar', 'load_calibration', 'load_camera', 'load_depth_calibration', 'matrix_to_euler', 'matrix_to_rodrigues', 'organized_normals', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'save_depth_calibration', 'simulate_speckle', 'speckle_reference', 'stereo_calibrate', 'stereo_calibrate_depth_color', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate', 'write_pcd', 'write_ply']
 class Error(Exception):
     ...
 class InvalidArgumentError(ValueError, Error):
@@ -957,6 +957,308 @@ class DirectoryRecorder:
     @property
     def sets_written(self) -> int:
         ...
+class DepthRayTable:
+    """
+    The ray (x, y, 1) of every pixel centre of a camera, unprojected once through its model (distortion exact):
+    depth frames then become points with one multiply per coordinate. Pixels where the model does not invert
+    have NaN rays (and so NaN points).
+    """
+    def __init__(self, camera: CameraModel) -> None:
+        ...
+    @property
+    def camera(self) -> CameraModel:
+        ...
+    @property
+    def num_invalid(self) -> int:
+        ...
+    @property
+    def rays(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        (H, W, 2) float32 (x, y) of each pixel's ray with z = 1 (a copy).
+        """
+    @property
+    def size(self) -> tuple[int, int]:
+        ...
+class DepthColorRegistration:
+    """
+    Software registration of a depth camera with a colour camera from their models and the pose color_from_depth
+    (p_color = R p_depth + t). Tables are built once; each call is one pass over the depth image.
+    depth_to_color: depth resampled into the colour camera, z-buffered (foreground wins), no interpolation across
+    depth edges, holes stay NaN. color_to_depth: the colour of each depth pixel where the colour camera sees that
+    surface (bilinear over the colour pixels showing it), else none.
+    """
+    def __init__(self, depth_camera: CameraModel, color_camera: CameraModel, color_from_depth: Rigid3, *, occlusion_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.02, splat_margin: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+        ...
+    def color_to_depth(self, depth: typing.Any, color: typing.Any, depth_scale: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> tuple[numpy.typing.NDArray[numpy.uint8], numpy.typing.NDArray[numpy.bool]]:
+        """
+        (colour of each depth pixel (H, W[, C]) uint8, 0 where none; valid (H, W) bool). color: the colour camera's size, uint8 with 1, 3 or 4 channels.
+        """
+    def depth_to_color(self, depth: typing.Any, depth_scale: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        Depth (H_color, W_color) float32 metres in the colour camera (Z along its axis), NaN = no value. depth: (H, W) uint16 (depth_scale metres per unit) or float32 metres, the depth camera's size.
+        """
+    @property
+    def color_camera(self) -> CameraModel:
+        ...
+    @property
+    def color_from_depth(self) -> Rigid3:
+        ...
+    @property
+    def depth_camera(self) -> CameraModel:
+        ...
+    @property
+    def occlusion_tolerance(self) -> float:
+        ...
+    @property
+    def splat_margin(self) -> float:
+        ...
+class DepthErrorModel:
+    """
+    Error model of a triangulating depth sensor: focal length f (px), baseline b (m), disparity noise sigma_d (px)
+    and disparity quantization step (px, 0 = none). Defaults: Kinect v1 (f 580 px, b 7.5 cm, 1/8 px steps,
+    sigma_d 0.07 px, i.e. about 4 cm at 5 m, the maximum random error Khoshelham & Oude Elberink 2012 report).
+    """
+    def __init__(self, focal_px: typing.SupportsFloat | typing.SupportsIndex = 580.0, baseline: typing.SupportsFloat | typing.SupportsIndex = 0.075, sigma_d: typing.SupportsFloat | typing.SupportsIndex = 0.07, disparity_step: typing.SupportsFloat | typing.SupportsIndex = 0.125) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def quantization_step(self, z: typing.Any) -> typing.Any:
+        """
+        Depth level spacing (m) at z; 0 without quantization.
+        """
+    def sigma(self, z: typing.Any) -> typing.Any:
+        """
+        sigma_Z (m) at depth z (m): float or array.
+        """
+    def total_sigma(self, z: typing.Any) -> typing.Any:
+        """
+        sqrt(sigma^2 + step^2 / 12): noise plus uniform quantization noise (sigma_d >~ step / 2).
+        """
+    def uncertainty_map(self, depth: typing.Any, depth_scale: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> tuple[numpy.typing.NDArray[numpy.float32], numpy.typing.NDArray[numpy.float32]]:
+        """
+        (sigma_Z, quantization step) per pixel, (H, W) float32 metres, NaN where the depth has no value.
+        """
+    @property
+    def baseline(self) -> float:
+        ...
+    @property
+    def disparity_step(self) -> float:
+        ...
+    @property
+    def focal_px(self) -> float:
+        ...
+    @property
+    def sigma_d(self) -> float:
+        ...
+class Scene:
+    """
+    A scene of planes and boxes (metres, world frame) with a ray caster: ground truth for the speckle simulator.
+    add_plane(normal, offset): the plane normal . X = offset. add_box(size, center | pose): a solid box with full
+    edge lengths `size`, axis-aligned at `center` or placed by `pose` (world_from_box, a Rigid3).
+    """
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def add_box(self, size: typing.Any, center: typing.Any = None, pose: typing.Any = None, albedo: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Scene:
+        ...
+    def add_plane(self, normal: typing.Any, offset: typing.SupportsFloat | typing.SupportsIndex, albedo: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Scene:
+        ...
+    def render_depth(self, camera: CameraModel, cam_from_world: typing.Any = None) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Depth along the optical axis (float32 (H, W) metres, NaN where nothing is hit) through each pixel centre of any CameraModel placed by cam_from_world (a Rigid3; None = identity). The GIL is released.
+        """
+    @property
+    def num_boxes(self) -> int:
+        ...
+    @property
+    def num_planes(self) -> int:
+        ...
+class SpeckleProjector:
+    """
+    A Kinect-like speckle projector beside an IR camera: a pinhole projector `baseline` m along the IR camera's +x
+    (negative: -x) with the camera's focal length and rows, wide enough to cover the IR image for depths >= z_min,
+    projecting grey Gaussian dots (dot_density per projector pixel, radius dot_sigma px, peaks uniform in
+    [min_brightness, 1]) drawn from `seed`. camera: the IR CameraModel (default: 640x480 pinhole, f = 580 px).
+    """
+    def __init__(self, camera: typing.Any = None, baseline: typing.SupportsFloat | typing.SupportsIndex = 0.075, z_min: typing.SupportsFloat | typing.SupportsIndex = 0.4, seed: typing.SupportsInt | typing.SupportsIndex = 1, dot_density: typing.SupportsFloat | typing.SupportsIndex = 0.12, dot_sigma: typing.SupportsFloat | typing.SupportsIndex = 0.55, min_brightness: typing.SupportsFloat | typing.SupportsIndex = 0.4, oversampling: typing.SupportsInt | typing.SupportsIndex = 4) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def baseline(self) -> float:
+        """
+        The projector centre's x in the IR frame, metres.
+        """
+    @property
+    def camera(self) -> CameraModel:
+        """
+        The IR camera.
+        """
+    @property
+    def focal(self) -> float:
+        ...
+    @property
+    def num_dots(self) -> int:
+        ...
+    @property
+    def pattern(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        The oversampled float32 dot raster (a copy).
+        """
+    @property
+    def projector(self) -> CameraModel:
+        """
+        The projector's pinhole intrinsics.
+        """
+    @property
+    def projector_from_ir(self) -> Rigid3:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+class SpeckleDecoder:
+    """
+    Speckle decoder: matches an IR image against the reference image along rows (IR = left, reference = right) with
+    StereoBlockMatcher (method="block", the fast path) or StereoSGM (method="sgm") over the disparities of depths
+    [z_min, z_max], then 1/Z = 1/Z0 + d/(f b) (d = x_ir - x_ref > 0 nearer than z0; b > 0: projector on the IR
+    camera's +x side). Both images are first contrast-normalized, (I - mean) / (std + normalize_eps) over
+    normalize_window px (0 = off), so albedo, falloff and ambient light do not bias the match. Build once per
+    stream: the matcher's buffers are reused.
+    """
+    def __init__(self, f: typing.SupportsFloat | typing.SupportsIndex = 580.0, b: typing.SupportsFloat | typing.SupportsIndex = 0.075, z0: typing.SupportsFloat | typing.SupportsIndex = 1.0, method: str = 'block', z_min: typing.SupportsFloat | typing.SupportsIndex = 0.5, z_max: typing.SupportsFloat | typing.SupportsIndex = 5.0, block_size: typing.SupportsInt | typing.SupportsIndex = 9, census: typing.Any = (9, 7), paths: typing.SupportsInt | typing.SupportsIndex = 4, p1: typing.SupportsInt | typing.SupportsIndex = 7, p2: typing.SupportsInt | typing.SupportsIndex = 100, uniqueness: typing.SupportsFloat | typing.SupportsIndex = 0.05, lr_check: typing.SupportsFloat | typing.SupportsIndex = 1.0, subpixel: bool = True, speckle_size: typing.SupportsInt | typing.SupportsIndex = 60, speckle_range: typing.SupportsFloat | typing.SupportsIndex = 1.0, normalize_window: typing.SupportsInt | typing.SupportsIndex = 15, normalize_eps: typing.SupportsFloat | typing.SupportsIndex = 2.0, num_threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def decode(self, ir: typing.Any, reference: typing.Any, return_disparity: bool = False) -> typing.Any:
+        """
+        Depth float32 (H, W) metres, NaN where the pattern is not matched; with return_disparity=True (depth, disparity px). ir, reference: (H, W) uint8/uint16 of one shape, read without copying when rows are contiguous. The GIL is released.
+        """
+    @property
+    def b(self) -> float:
+        ...
+    @property
+    def f(self) -> float:
+        ...
+    @property
+    def method(self) -> str:
+        ...
+    @property
+    def min_disparity(self) -> int:
+        ...
+    @property
+    def num_disparities(self) -> int:
+        ...
+    @property
+    def z0(self) -> float:
+        ...
+    @property
+    def z_max(self) -> float:
+        ...
+    @property
+    def z_min(self) -> float:
+        ...
+class DepthCorrection:
+    """
+    z_true = a + b z + c z^2 (metres), applied to measured depth z. DepthCorrection() is the identity.
+    """
+    __hash__: typing.ClassVar[None]  # type: ignore[assignment]
+    def __call__(self, z: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        ...
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __init__(self, a: typing.SupportsFloat | typing.SupportsIndex = 0.0, b: typing.SupportsFloat | typing.SupportsIndex = 1.0, c: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def a(self) -> float:
+        ...
+    @a.setter
+    def a(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def b(self) -> float:
+        ...
+    @b.setter
+    def b(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def c(self) -> float:
+        ...
+    @c.setter
+    def c(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def is_identity(self) -> bool:
+        ...
+class DepthCorrectionFit:
+    """
+    Raw result of the depth-correction fit.
+    """
+    @property
+    def correction(self) -> DepthCorrection:
+        ...
+    @property
+    def covariance(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def degree(self) -> int:
+        ...
+    @property
+    def rejected(self) -> int:
+        ...
+    @property
+    def rms_after(self) -> float:
+        ...
+    @property
+    def rms_before(self) -> float:
+        ...
+    @property
+    def samples(self) -> int:
+        ...
+    @property
+    def view_bias_after(self) -> list[float]:
+        ...
+    @property
+    def view_bias_before(self) -> list[float]:
+        ...
+    @property
+    def view_distance(self) -> list[float]:
+        ...
+    @property
+    def view_rms_after(self) -> list[float]:
+        ...
+    @property
+    def view_samples(self) -> list[int]:
+        ...
+    @property
+    def z_max(self) -> float:
+        ...
+    @property
+    def z_min(self) -> float:
+        ...
+class DepthCameraCalibration:
+    """
+    A depth camera's calibration: the IR camera (whose frame is the depth frame), the colour camera, color_from_depth,
+    depth_offset (dx, dy) px (the depth image is the IR image shifted by it; Kinect v1 about (-4.8, -3.9)), and the
+    depth correction. depth_model() is the IR model with the principal point moved by depth_offset.
+    """
+    __hash__: typing.ClassVar[None]  # type: ignore[assignment]
+    color: CameraModel
+    color_from_depth: Rigid3
+    correction: DepthCorrection
+    ir: CameraModel
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __init__(self) -> None:
+        ...
+    def depth_model(self) -> CameraModel:
+        ...
+    @property
+    def depth_offset(self) -> tuple[float, float]:
+        ...
+    @depth_offset.setter
+    def depth_offset(self, arg1: typing.Any) -> None:
+        ...
 def _demosaic(raw: typing.Any, pattern: str) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     ...
 def _list_devices() -> list[DeviceInfo]:
@@ -971,15 +1273,35 @@ def _rgb_to_grey(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typin
     ...
 def _rgb_to_hsv(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     ...
+def apply_depth_correction(depth: typing.Any, correction: DepthCorrection) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    ...
 def calibrate_camera(object_points: typing.Any, image_points: typing.Any, image_size: typing.Any, model: str = 'plumb_bob', fix_principal_point: bool = False, fix_aspect_ratio: bool = False, zero_tangent_dist: bool = False, num_radial: typing.SupportsInt | typing.SupportsIndex = -1, fixed: collections.abc.Sequence[str] = [], initial: CameraModel | None = None, loss: str = '', loss_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, reject_outliers: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200) -> CameraCalibrationResult:
     """
     Raw calibration (points are copied into C++); stereorig.calibrate_camera is the documented entry point.
     """
 def decompose_essential(E: typing.Any) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     ...
+def depth_quantization_step(z: typing.Any, focal_px: typing.SupportsFloat | typing.SupportsIndex, baseline: typing.SupportsFloat | typing.SupportsIndex, disparity_step: typing.SupportsFloat | typing.SupportsIndex = 0.125) -> typing.Any:
+    """
+    Spacing of the depth levels Z^2 q / (f b) of a sensor whose disparities are multiples of q px (Kinect: 1/8).
+    """
 def depth_resolution(depth: typing.SupportsFloat | typing.SupportsIndex, focal_px: typing.SupportsFloat | typing.SupportsIndex, baseline: typing.SupportsFloat | typing.SupportsIndex, disparity_step: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> float:
     """
     Depth change of one disparity step at depth Z: Z^2 * step / (f B): stereo is precise only near the rig.
+    """
+def depth_to_kinect_raw_image(depth: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    float32 (H, W) metres (NaN or 0 = none) -> uint16 raw 11-bit Kinect disparity (2047 = none).
+    """
+def depth_to_kinect_raw_scalar(z: typing.SupportsFloat | typing.SupportsIndex) -> int:
+    ...
+def depth_to_points(rays: DepthRayTable, depth: typing.Any, depth_scale: typing.SupportsFloat | typing.SupportsIndex = 0.001, min_depth: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_depth: typing.SupportsFloat | typing.SupportsIndex = ..., color: typing.Any = None, organized: bool = False, normals: bool = False, max_relative_jump: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> tuple[typing.Any, typing.Any, typing.Any, typing.Any]:
+    """
+    (points, colors or None, normals or None, pixel indices or None). See stereorig.depth_to_points.
+    """
+def depth_uncertainty(z: typing.Any, focal_px: typing.SupportsFloat | typing.SupportsIndex, baseline: typing.SupportsFloat | typing.SupportsIndex, sigma_d: typing.SupportsFloat | typing.SupportsIndex, disparity_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> typing.Any:
+    """
+    sigma_Z = Z^2 m sigma_d / (f b) (m: disparity_scale, Khoshelham & Oude Elberink 2012's d = m d' + n; 1 when sigma_d is in pixels). z: metres, a float or an array (NaN stays NaN).
     """
 def detect(image: typing.Any, target: Target, refine: bool = True, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7) -> Detection:
     ...
@@ -1001,6 +1323,12 @@ def euler_to_matrix(psi: typing.SupportsFloat | typing.SupportsIndex, phi: typin
     """
 def find_fundamental(left_points: typing.Any, right_points: typing.Any, method: str = 'ransac', threshold: typing.SupportsFloat | typing.SupportsIndex = 1.0, confidence: typing.SupportsFloat | typing.SupportsIndex = 0.999, max_iterations: typing.SupportsInt | typing.SupportsIndex = 10000, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.bool]]:
     ...
+def fit_depth_correction(z_measured: typing.Any, z_true: typing.Any, degree: typing.SupportsInt | typing.SupportsIndex = 2, reject_sigma: typing.SupportsFloat | typing.SupportsIndex = 3.0) -> DepthCorrectionFit:
+    ...
+def fit_depth_correction_from_planes(depth_images: typing.Any, ir_from_board: typing.Any, regions: typing.Any, ir: CameraModel, depth_offset: typing.Any = [0.0, 0.0], degree: typing.SupportsInt | typing.SupportsIndex = 2, reject_sigma: typing.SupportsFloat | typing.SupportsIndex = 3.0) -> DepthCorrectionFit:
+    """
+    Depth images are read in place (uint16 mm / float32 m).
+    """
 def fundamental_seven_point(left_points: typing.Any, right_points: typing.Any) -> list[numpy.typing.NDArray[numpy.float64]]:
     ...
 def imread(path: str, mode: str = 'unchanged') -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
@@ -1011,9 +1339,21 @@ def imwrite(path: str, image: typing.Any) -> None:
     """
     Writes a grey, RGB or RGBA uint8/uint16 image; format from the extension.
     """
+def ir_to_8bit(ir: typing.Any, low_percent: typing.SupportsFloat | typing.SupportsIndex = 0.5, high_percent: typing.SupportsFloat | typing.SupportsIndex = 99.5) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    Percentile stretch of a one-channel uint8/uint16/float32 IR image to uint8 (read in place, new output).
+    """
+def kinect_raw_to_depth_image(raw: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    uint16 (H, W) raw 11-bit Kinect disparity -> float32 metres (NaN = none).
+    """
+def kinect_raw_to_depth_scalar(raw: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    ...
 def load_calibration(path: str) -> Calibration:
     ...
 def load_camera(path: str, index: typing.SupportsInt | typing.SupportsIndex = 0) -> CameraModel:
+    ...
+def load_depth_calibration(path: str) -> DepthCameraCalibration:
     ...
 def matrix_to_euler(R: typing.Any) -> tuple[float, float, float]:
     """
@@ -1022,6 +1362,10 @@ def matrix_to_euler(R: typing.Any) -> tuple[float, float, float]:
 def matrix_to_rodrigues(R: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     """
     Angle-axis vector (3,) of a rotation matrix, angle in [0, pi]; exact near 0 and pi.
+    """
+def organized_normals(points: typing.Any, max_relative_jump: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> numpy.typing.NDArray[numpy.float32]:
+    """
+    Unit normals (H, W, 3) float32 of an organized cloud from its 4-neighbours, towards the camera; NaN where there is no tangent (no neighbour, or only across a depth jump > max_relative_jump * Z).
     """
 def parameter_names(model: str) -> list[str]:
     """
@@ -1063,8 +1407,30 @@ def save_calibration(calibration: Calibration, path: str, format: str = 'auto') 
     ...
 def save_camera(camera: CameraModel, path: str, format: str = 'auto') -> None:
     ...
+def save_depth_calibration(calibration: DepthCameraCalibration, dir: str) -> None:
+    ...
+def simulate_speckle(scene: Scene, projector: SpeckleProjector, ir_from_world: typing.Any = None, supersampling: typing.SupportsInt | typing.SupportsIndex = 3, pattern_level: typing.SupportsFloat | typing.SupportsIndex = 160.0, ambient: typing.SupportsFloat | typing.SupportsIndex = 12.0, blur_sigma: typing.SupportsFloat | typing.SupportsIndex = 0.5, falloff: bool = False, falloff_distance: typing.SupportsFloat | typing.SupportsIndex = 1.0, electrons_per_dn: typing.SupportsFloat | typing.SupportsIndex = 8.0, read_noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, noise_seed: typing.SupportsInt | typing.SupportsIndex = 1, num_threads: typing.SupportsInt | typing.SupportsIndex = 0) -> tuple[numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], numpy.ndarray[typing.Any, numpy.dtype[typing.Any]], numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]]:
+    """
+    (ir uint8 (H, W), depth float32 (H, W) metres NaN = no surface, lit uint8 (H, W) 255 where the pattern reaches the pixel's scene point) of `scene` seen by projector.camera at ir_from_world (None = identity).
+    Render options: supersampling (s x s rays per pixel, 1..8), pattern_level (DN of a full dot on a white
+    surface), ambient (DN), blur_sigma (Gaussian optics blur, px; 0 = off), falloff (irradiance times cos(incidence)
+    (falloff_distance / range)^2), electrons_per_dn (shot noise Poisson(DN * gain) / gain; 0 = off), read_noise (DN),
+    noise_seed, num_threads (0 = all). Deterministic for a seed, any thread count. The GIL is released.
+    """
+def speckle_reference(projector: SpeckleProjector, z0: typing.SupportsFloat | typing.SupportsIndex = 1.0, noise: bool = False, supersampling: typing.SupportsInt | typing.SupportsIndex = 3, pattern_level: typing.SupportsFloat | typing.SupportsIndex = 160.0, ambient: typing.SupportsFloat | typing.SupportsIndex = 12.0, blur_sigma: typing.SupportsFloat | typing.SupportsIndex = 0.5, falloff: bool = False, falloff_distance: typing.SupportsFloat | typing.SupportsIndex = 1.0, electrons_per_dn: typing.SupportsFloat | typing.SupportsIndex = 8.0, read_noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, noise_seed: typing.SupportsInt | typing.SupportsIndex = 1, num_threads: typing.SupportsInt | typing.SupportsIndex = 0) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    The reference image (uint8 (H, W)): the pattern on a white fronto-parallel plane at z0 metres, rendered by the same camera; noise-free unless noise=True.
+    Render options: supersampling (s x s rays per pixel, 1..8), pattern_level (DN of a full dot on a white
+    surface), ambient (DN), blur_sigma (Gaussian optics blur, px; 0 = off), falloff (irradiance times cos(incidence)
+    (falloff_distance / range)^2), electrons_per_dn (shot noise Poisson(DN * gain) / gain; 0 = off), read_noise (DN),
+    noise_seed, num_threads (0 = all). Deterministic for a seed, any thread count. The GIL is released.
+    """
 def stereo_calibrate(object_points: typing.Any, left_points: typing.Any, right_points: typing.Any, left: CameraModel, right: CameraModel, fix_intrinsics: bool = False, fix_principal_point: bool = False, fix_aspect_ratio: bool = False, zero_tangent_dist: bool = False, num_radial: typing.SupportsInt | typing.SupportsIndex = -1, max_pair_rotation_deg: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> StereoCalibrationResult:
     ...
+def stereo_calibrate_depth_color(object_points: typing.Any, ir_points: typing.Any, color_points: typing.Any, ir: CameraModel, color: CameraModel, fix_intrinsics: bool = False, max_pair_rotation_deg: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> StereoCalibrationResult:
+    """
+    stereo_calibrate with the IR camera as left and the colour camera as right; the sizes may differ.
+    """
 def stereo_rectify(left: CameraModel, right: CameraModel, R: typing.Any, T: typing.Any, alpha: typing.SupportsFloat | typing.SupportsIndex = -1.0, zero_disparity: bool = True, new_size: typing.Any = None) -> StereoRectifyResult:
     ...
 def stereo_rectify_uncalibrated(left_points: typing.Any, right_points: typing.Any, F: typing.Any, image_size: typing.Any, threshold: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.bool]]:
@@ -1075,4 +1441,14 @@ def stereo_simd_targets() -> list[str]:
     """
 def triangulate(P1: typing.Any, P2: typing.Any, left_points: typing.Any, right_points: typing.Any, method: str = 'optimal') -> numpy.typing.NDArray[numpy.float64]:
     ...
+def write_pcd(path: str, points: typing.Any, colors: typing.Any = None, normals: typing.Any = None, binary: bool = True, organized: bool = True) -> int:
+    """
+    PCD v0.7 (binary or ASCII). An (H, W, 3) cloud with organized=True keeps its grid and NaN points (PCL's organized cloud); otherwise only the finite points are written (HEIGHT 1). rgb is packed 0x00RRGGBB (U 4).
+    """
+def write_ply(path: str, points: typing.Any, colors: typing.Any = None, normals: typing.Any = None, binary: bool = True) -> int:
+    """
+    PLY (binary little-endian, or ASCII) of points (N, 3) / (H, W, 3), optional uint8 RGB colors and normals of the same shape; non-finite points are skipped. Returns the number written. Inputs are copied to float32 when they are not C-contiguous float32.
+    """
+KINECT_RAW_C0: float = 3.3309495161
+KINECT_RAW_C1: float = -0.0030711016
 __version__: str = '0.1.0'

@@ -1,53 +1,53 @@
-"""Point clouds: a small binary PLY writer (xyz float32 + rgb uint8, little-endian), NaN points skipped."""
+"""Point-cloud files: PLY (binary little-endian or ASCII) and PCD (binary or ASCII), written by the C++ core.
+
+Points are ``(N, 3)`` or organized ``(H, W, 3)`` (any real dtype, stored as float32, metres); optional ``colors``
+of the same leading shape (uint8 RGB, or grey ``(N,)`` / ``(H, W)`` repeated to RGB) and ``normals`` (same shape
+as the points). A :class:`stereorig.PointCloud` may be passed instead of the arrays.
+"""
 from __future__ import annotations
 
 import os
-from typing import Optional, Union
+from typing import Any, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
+from stereorig import _core
+
 PathLike = Union[str, "os.PathLike[str]"]
 
 
-def write_ply(path: PathLike, points: npt.ArrayLike, colors: Optional[npt.ArrayLike] = None) -> int:
-    """Writes ``points`` ((N, 3) or (H, W, 3), any real dtype, stored as float32) and optional ``colors``
-    (same leading shape, 3 channels; uint8, or grey (N,) / (H, W) repeated to RGB) as a binary little-endian
-    PLY. Points with a non-finite coordinate are skipped. Returns the number of points written."""
-    pts = np.asarray(points, dtype=np.float32)
-    if pts.ndim < 2 or pts.shape[-1] != 3:
-        raise ValueError(f"points: expected shape (N, 3) or (H, W, 3), got {pts.shape}")
-    pts = pts.reshape(-1, 3)
-    rgb: Optional[npt.NDArray[np.uint8]] = None
+def _arrays(points: Any, colors: Any, normals: Any) -> Tuple[Any, Any, Any]:
+    """(points, colors, normals) with a PointCloud unpacked and grey colours repeated to RGB."""
+    if hasattr(points, "points") and hasattr(points, "colors") and hasattr(points, "normals"):
+        cloud = points
+        points = cloud.points
+        colors = cloud.colors if colors is None else colors
+        normals = cloud.normals if normals is None else normals
     if colors is not None:
         c = np.asarray(colors)
-        if c.shape == np.asarray(points).shape[:-1]:
+        p_shape = np.shape(points)
+        if c.shape == tuple(p_shape[:-1]):
             c = np.repeat(c[..., None], 3, axis=-1)  # grey
-        if c.shape[:-1] != np.asarray(points).shape[:-1] or c.shape[-1] != 3:
-            raise ValueError(f"colors: expected shape {np.asarray(points).shape[:-1] + (3,)} to match points, "
-                             f"got {c.shape}")
-        if c.dtype != np.uint8:
-            raise ValueError(f"colors: expected dtype uint8, got {c.dtype}")
-        rgb = c.reshape(-1, 3)
-    keep = np.isfinite(pts).all(axis=1)
-    fields = [("x", "<f4"), ("y", "<f4"), ("z", "<f4")]
-    if rgb is not None:
-        fields += [("red", "u1"), ("green", "u1"), ("blue", "u1")]
-    vertices = np.empty(int(keep.sum()), dtype=fields)
-    for i, name in enumerate("xyz"):
-        vertices[name] = pts[keep, i]
-    if rgb is not None:
-        for i, name in enumerate(("red", "green", "blue")):
-            vertices[name] = rgb[keep, i]
-    header = ["ply", "format binary_little_endian 1.0", f"element vertex {len(vertices)}",
-              "property float x", "property float y", "property float z"]
-    if rgb is not None:
-        header += ["property uchar red", "property uchar green", "property uchar blue"]
-    header.append("end_header")
-    with open(os.fspath(path), "wb") as f:
-        f.write(("\n".join(header) + "\n").encode("ascii"))
-        f.write(vertices.tobytes())
-    return len(vertices)
+        colors = c
+    return points, colors, normals
+
+
+def write_ply(path: PathLike, points: Any, colors: Optional[npt.ArrayLike] = None,
+              normals: Optional[npt.ArrayLike] = None, *, binary: bool = True) -> int:
+    """Writes a PLY file (``binary`` little-endian, else ASCII) with vertex properties x y z, then red green blue
+    and nx ny nz when given. Points with a non-finite coordinate are skipped. Returns the number written."""
+    p, c, n = _arrays(points, colors, normals)
+    return int(_core.write_ply(os.fspath(path), p, c, n, binary))
+
+
+def write_pcd(path: PathLike, points: Any, colors: Optional[npt.ArrayLike] = None,
+              normals: Optional[npt.ArrayLike] = None, *, binary: bool = True, organized: bool = True) -> int:
+    """Writes a PCD v0.7 file (``DATA binary`` or ``ascii``) with FIELDS x y z [rgb] [normal_x normal_y normal_z]
+    (rgb packed as 0x00RRGGBB, TYPE U). An (H, W, 3) cloud with ``organized`` keeps its grid and NaN points (PCL's
+    organized cloud); otherwise only finite points are written. Returns the number of points stored."""
+    p, c, n = _arrays(points, colors, normals)
+    return int(_core.write_pcd(os.fspath(path), p, c, n, binary, organized))
 
 
 def read_ply(path: PathLike) -> npt.NDArray[np.void]:
@@ -70,4 +70,4 @@ def read_ply(path: PathLike) -> npt.NDArray[np.void]:
     return np.frombuffer(data[end:], dtype=fields, count=count)
 
 
-__all__ = ["write_ply", "read_ply"]
+__all__ = ["write_ply", "write_pcd", "read_ply"]

@@ -13,6 +13,7 @@ from typing import Callable, List, Optional, Sequence
 import stereorig
 from stereorig.cli import (calibrate, convert, devices, disparity, info, record, rectify, snapshot,
                            stereo_calibrate, undistort, virtual_camera)
+from stereorig.cli import depth_error
 from stereorig.cli.errors import PROG, CliError, Parser, describe
 
 Command = Callable[[argparse.Namespace], int]
@@ -25,7 +26,7 @@ def build_parser() -> Parser:
     commands = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", parser_class=Parser)
     commands.required = True
     for module in (info, convert, undistort, calibrate, stereo_calibrate, rectify, disparity, devices, record,
-                   snapshot, virtual_camera):
+                   snapshot, virtual_camera, depth_error):
         module.add_parser(commands)
     return parser
 

@@ -1,0 +1,339 @@
+// Depth <-> colour registration. Each frame runs two passes per depth row:
+//   A (branch-free, auto-vectorized): z -> colour-frame point (z * R ray + t, the rotated rays precomputed) ->
+//     colour pixel through the colour model's distortion, in float;
+//   B (scalar): splat each sample over its footprint with a z-buffer.
+// The footprint half-widths come from the Jacobian of the depth-pixel -> colour-pixel map for points at
+// infinity (precomputed per depth pixel) times Z_depth * a_z / Z_color = 1 - t_z / Z_color, the change of scale
+// with distance; parallax differences between neighbours are covered by options.splat_margin.
+#include "stereorig/depth/registration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "stereorig/core/error.h"
+#include "stereorig/depth/point_cloud.h"
+
+namespace stereorig {
+
+struct DepthColorRegistration::Impl {
+  CameraModel depth_cam, color_cam;
+  Rigid3d pose;
+  RegistrationOptions opt;
+  int dw = 0, dh = 0, cw = 0, ch = 0;
+  std::vector<float> ax, ay, az;  // R * (x, y, 1) per depth pixel (NaN where the depth model does not invert)
+  std::vector<float> hu, hv;      // footprint half-widths in colour pixels for points at infinity
+  float t[3] = {0, 0, 0};
+  float params[16] = {};
+  float xmin = 0, xmax = 0, ymin = 0, ymax = 0;  // normalized region of the colour image (with a margin)
+
+  mutable std::mutex mutex;
+  mutable std::vector<float> pu, pv, pz;  // per depth pixel: colour pixel and colour-frame Z (ColorToDepth)
+  mutable std::vector<float> zbuf;        // colour-size z-buffer (ColorToDepth)
+  mutable std::vector<float> ru, rv, rz;  // one row of pass A (DepthToColor)
+  mutable std::vector<std::int32_t> bounds;  // one row of footprints: x0 x1 y0 y1 planes of dw each
+
+  void Build();
+  template <typename Model, typename Raw>
+  void ProjectRow(const DepthView& depth, int row, float* u, float* v, float* zc, std::int32_t* box) const;
+  void SplatRow(const float* zc, const std::int32_t* box, float* out, std::size_t stride) const;
+  template <typename Model>
+  void Register(const DepthView& depth, float* out, std::size_t stride, bool keep_projections) const;
+  void RegisterAny(const DepthView& depth, float* out, std::size_t stride, bool keep_projections) const;
+  template <int C>
+  std::size_t SampleColors(const ColorView& color, std::uint8_t* out, std::uint8_t* valid) const;
+};
+
+void DepthColorRegistration::Impl::Build() {
+  dw = depth_cam.width(), dh = depth_cam.height(), cw = color_cam.width(), ch = color_cam.height();
+  const std::size_t n = static_cast<std::size_t>(dw) * dh;
+  const DepthRayTable rays(depth_cam);
+  ax.resize(n), ay.resize(n), az.resize(n), hu.resize(n), hv.resize(n);
+  std::vector<double> dirs(3 * n), inf_px(2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d a = pose.R * Eigen::Vector3d(rays.x()[i], rays.y()[i], 1.0);
+    ax[i] = static_cast<float>(a.x()), ay[i] = static_cast<float>(a.y()), az[i] = static_cast<float>(a.z());
+    for (int k = 0; k < 3; ++k) dirs[3 * i + k] = a[k];
+  }
+  color_cam.ProjectMany(dirs.data(), n, inf_px.data());
+  // Jacobian of the infinity map by differences on the depth grid (one-sided at borders and next to NaN).
+  const auto at = [&](int x, int y, int k) { return inf_px[2 * (static_cast<std::size_t>(y) * dw + x) + k]; };
+  const auto diff = [&](int x, int y, int dx, int dy, int k) {
+    const bool has_prev = x - dx >= 0 && y - dy >= 0 && std::isfinite(at(x - dx, y - dy, k));
+    const bool has_next = x + dx < dw && y + dy < dh && std::isfinite(at(x + dx, y + dy, k));
+    if (has_prev && has_next) return 0.5 * (at(x + dx, y + dy, k) - at(x - dx, y - dy, k));
+    if (has_next) return at(x + dx, y + dy, k) - at(x, y, k);
+    if (has_prev) return at(x, y, k) - at(x - dx, y - dy, k);
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  const double fallback_u = 0.5 * color_cam.fx() / depth_cam.fx(), fallback_v = 0.5 * color_cam.fy() / depth_cam.fy();
+  for (int y = 0; y < dh; ++y) {
+    for (int x = 0; x < dw; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * dw + x;
+      double h_u = 0.5 * (std::abs(diff(x, y, 1, 0, 0)) + std::abs(diff(x, y, 0, 1, 0)));
+      double h_v = 0.5 * (std::abs(diff(x, y, 1, 0, 1)) + std::abs(diff(x, y, 0, 1, 1)));
+      hu[i] = static_cast<float>(std::isfinite(h_u) ? h_u : fallback_u);
+      hv[i] = static_cast<float>(std::isfinite(h_v) ? h_v : fallback_v);
+    }
+  }
+  for (int k = 0; k < 3; ++k) t[k] = static_cast<float>(pose.t[k]);
+  for (int k = 0; k < color_cam.num_params(); ++k) params[k] = static_cast<float>(color_cam.params()[k]);
+  // The colour image's extent on the normalized plane, from its border pixels: projections are only trusted
+  // there (high-order distortion folds back into the image far outside it).
+  std::vector<double> border;
+  for (int x = 0; x <= cw; x += 4) border.insert(border.end(), {double(std::min(x, cw - 1)), 0.0, double(std::min(x, cw - 1)), ch - 1.0});
+  for (int y = 0; y <= ch; y += 4) border.insert(border.end(), {0.0, double(std::min(y, ch - 1)), cw - 1.0, double(std::min(y, ch - 1))});
+  std::vector<double> out(border.size() / 2 * 3);
+  color_cam.UnprojectMany(border.data(), border.size() / 2, out.data());
+  double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
+  for (std::size_t i = 0; i < out.size() / 3; ++i) {
+    if (!std::isfinite(out[3 * i])) continue;
+    lo_x = std::min(lo_x, out[3 * i]), hi_x = std::max(hi_x, out[3 * i]);
+    lo_y = std::min(lo_y, out[3 * i + 1]), hi_y = std::max(hi_y, out[3 * i + 1]);
+  }
+  Require(lo_x < hi_x && lo_y < hi_y, "color_camera", "a model that inverts on its image border");
+  const double mx = 0.05 * (hi_x - lo_x), my = 0.05 * (hi_y - lo_y);
+  xmin = static_cast<float>(lo_x - mx), xmax = static_cast<float>(hi_x + mx);
+  ymin = static_cast<float>(lo_y - my), ymax = static_cast<float>(hi_y + my);
+  ru.resize(dw), rv.resize(dw), rz.resize(dw), bounds.resize(4 * static_cast<std::size_t>(dw));
+}
+
+namespace {
+// floor / ceil to int without libm calls (baseline x86-64 has no rounding instruction) and without branches, so
+// that they vectorize; |a| < 2^30 here (projections are limited to the colour image's normalized region).
+inline std::int32_t FloorToInt(float a) {
+  const std::int32_t i = static_cast<std::int32_t>(a);
+  return i - static_cast<std::int32_t>(a < static_cast<float>(i));
+}
+inline std::int32_t CeilToInt(float a) {
+  const std::int32_t i = static_cast<std::int32_t>(a);
+  return i + static_cast<std::int32_t>(a > static_cast<float>(i));
+}
+constexpr float kMaxHalfWidth = 8.0f;  // a sample closer than the baseline would otherwise cover the image
+}  // namespace
+
+template <typename Model, typename Raw>
+void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, float* __restrict u,
+                                              float* __restrict v, float* __restrict zc,
+                                              std::int32_t* __restrict box) const {
+  const Raw* __restrict raw = reinterpret_cast<const Raw*>(depth.Row(row));
+  const std::size_t base = static_cast<std::size_t>(row) * dw;
+  const float* __restrict rx = ax.data() + base;
+  const float* __restrict ry = ay.data() + base;
+  const float* __restrict rzz = az.data() + base;
+  const float* __restrict fu = hu.data() + base;
+  const float* __restrict fv = hv.data() + base;
+  std::int32_t* __restrict x0 = box;
+  std::int32_t* __restrict x1 = box + dw;
+  std::int32_t* __restrict y0 = box + 2 * dw;
+  std::int32_t* __restrict y1 = box + 3 * dw;
+  const float scale = std::is_same_v<Raw, float> ? 1.0f : static_cast<float>(depth.metres_per_unit);
+  const float t0 = t[0], t1 = t[1], t2 = t[2];
+  const float fx = params[0], fy = params[1], cx = params[2], cy = params[3];
+  const float* d = params + 4;
+  const float x_lo = xmin, x_hi = xmax, y_lo = ymin, y_hi = ymax;
+  const float margin = static_cast<float>(opt.splat_margin);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Written without branches (bitwise & on the tests, selects) so that GCC vectorizes it at -O3.
+  for (int i = 0; i < dw; ++i) {
+    const float z = static_cast<float>(raw[i]) * scale;  // uint16 0 -> 0; float NaN stays NaN: both fail z > 0
+    const float X = z * rx[i] + t0, Y = z * ry[i] + t1, Z = z * rzz[i] + t2;
+    const float iz = 1.0f / Z;
+    const float x = X * iz, y = Y * iz;
+    const bool inside = (z > 0.0f) & (Z > 0.0f) & (x >= x_lo) & (x <= x_hi) & (y >= y_lo) & (y <= y_hi);
+    float xd, yd;
+    Model::Distort(d, x, y, &xd, &yd);
+    const float pu = fx * xd + cx, pv = fy * yd + cy;
+    u[i] = pu;
+    v[i] = pv;
+    zc[i] = inside ? Z : nan;
+    // Footprint: the half-widths at infinity scaled by Z_depth a_z / Z_color = 1 - t_z / Z_color.
+    const float ratio = 1.0f - t2 * iz;
+    const float h_u = std::min(fu[i] * ratio + margin, kMaxHalfWidth);
+    const float h_v = std::min(fv[i] * ratio + margin, kMaxHalfWidth);
+    const float cu = inside ? pu : -1e6f, cv = inside ? pv : -1e6f;  // outside: an empty box, no NaN to int
+    x0[i] = CeilToInt(cu - h_u);
+    x1[i] = FloorToInt(cu + h_u);
+    y0[i] = CeilToInt(cv - h_v);
+    y1[i] = FloorToInt(cv + h_v);
+  }
+}
+
+void DepthColorRegistration::Impl::SplatRow(const float* zc, const std::int32_t* box, float* out,
+                                            std::size_t stride) const {
+  const std::int32_t* bx0 = box;
+  const std::int32_t* bx1 = box + dw;
+  const std::int32_t* by0 = box + 2 * dw;
+  const std::int32_t* by1 = box + 3 * dw;
+  const std::int32_t w_hi = cw - 1, h_hi = ch - 1;
+  for (int i = 0; i < dw; ++i) {
+    const float z = zc[i];
+    if (!(z > 0.0f)) continue;  // NaN: no sample, behind the camera or outside the colour view
+    const std::int32_t x0 = std::max(bx0[i], 0), x1 = std::min(bx1[i], w_hi);
+    const std::int32_t y0 = std::max(by0[i], 0), y1 = std::min(by1[i], h_hi);
+    if (x0 > x1 || y0 > y1) continue;
+    float* o = out + static_cast<std::size_t>(y0) * stride;
+    if (x1 - x0 <= 1 && y1 - y0 <= 1) {  // the usual case, at most 2 x 2 pixels: no loops
+      o[x0] = std::min(o[x0], z);
+      o[x1] = std::min(o[x1], z);
+      o += (y1 - y0) * stride;
+      o[x0] = std::min(o[x0], z);
+      o[x1] = std::min(o[x1], z);
+      continue;
+    }
+    for (int y = y0; y <= y1; ++y, o += stride) {
+      for (int x = x0; x <= x1; ++x) o[x] = std::min(o[x], z);
+    }
+  }
+}
+
+template <typename Model>
+void DepthColorRegistration::Impl::Register(const DepthView& depth, float* out, std::size_t stride,
+                                            bool keep_projections) const {
+  for (int y = 0; y < ch; ++y) std::fill_n(out + static_cast<std::size_t>(y) * stride, cw, INFINITY);
+  for (int row = 0; row < dh; ++row) {
+    float *u = ru.data(), *v = rv.data(), *z = rz.data();
+    if (keep_projections) {
+      const std::size_t base = static_cast<std::size_t>(row) * dw;
+      u = pu.data() + base, v = pv.data() + base, z = pz.data() + base;
+    }
+    if (depth.encoding == DepthEncoding::kUint16) {
+      ProjectRow<Model, std::uint16_t>(depth, row, u, v, z, bounds.data());
+    } else {
+      ProjectRow<Model, float>(depth, row, u, v, z, bounds.data());
+    }
+    SplatRow(z, bounds.data(), out, stride);
+  }
+  for (int y = 0; y < ch; ++y) {
+    float* o = out + static_cast<std::size_t>(y) * stride;
+    for (int x = 0; x < cw; ++x) o[x] = o[x] == INFINITY ? NAN : o[x];
+  }
+}
+
+void DepthColorRegistration::Impl::RegisterAny(const DepthView& depth, float* out, std::size_t stride,
+                                               bool keep_projections) const {
+  RequireValidDepth(depth, "depth");
+  Require(depth.width == dw && depth.height == dh, "depth",
+          "the depth camera's size " + std::to_string(dw) + "x" + std::to_string(dh) + ", got " +
+              std::to_string(depth.width) + "x" + std::to_string(depth.height));
+  DispatchModel(color_cam.model(), [&](auto model) {
+    Register<decltype(model)>(depth, out, stride, keep_projections);
+  });
+}
+
+// Colour of each depth sample from pu / pv / pz and the z-buffer of the last RegisterAny(keep_projections).
+template <int C>
+std::size_t DepthColorRegistration::Impl::SampleColors(const ColorView& color, std::uint8_t* out,
+                                                       std::uint8_t* valid) const {
+  const std::size_t n = static_cast<std::size_t>(dw) * dh;
+  const float tol = static_cast<float>(opt.occlusion_tolerance);
+  const float* zb = zbuf.data();
+  std::size_t assigned = 0;
+  std::fill_n(out, n * C, std::uint8_t{0});
+  if (valid) std::fill_n(valid, n, std::uint8_t{0});
+  for (std::size_t i = 0; i < n; ++i) {
+    const float z = pz[i], u = pu[i], v = pv[i];
+    if (!(z > 0.0f)) continue;
+    const int x0 = FloorToInt(u), y0 = FloorToInt(v);
+    if (x0 < -1 || y0 < -1 || x0 >= cw || y0 >= ch) continue;
+    const float fu = u - x0, fv = v - y0, limit = tol * z;
+    // The 2 x 2 colour pixels around the projection: which of them show this sample's surface (z-buffer depth
+    // within the tolerance; NaN - nothing landed - never does). Pixels off the image count as not showing it.
+    bool same[4];
+    const bool interior = x0 >= 0 && y0 >= 0 && x0 + 1 < cw && y0 + 1 < ch;
+    const std::size_t at = interior ? static_cast<std::size_t>(y0) * cw + x0 : 0;
+    if (interior) {
+      same[0] = std::abs(zb[at] - z) <= limit;
+      same[1] = std::abs(zb[at + 1] - z) <= limit;
+      same[2] = std::abs(zb[at + cw] - z) <= limit;
+      same[3] = std::abs(zb[at + cw + 1] - z) <= limit;
+    } else {
+      for (int k = 0; k < 4; ++k) {
+        const int x = x0 + (k & 1), y = y0 + (k >> 1);
+        same[k] = x >= 0 && y >= 0 && x < cw && y < ch && std::abs(zb[static_cast<std::size_t>(y) * cw + x] - z) <= limit;
+      }
+    }
+    // Visible when the nearest colour pixel shows this surface; blend only the neighbours that show it too.
+    if (!same[(fu >= 0.5f ? 1 : 0) + (fv >= 0.5f ? 2 : 0)]) continue;
+    const float w[4] = {same[0] ? (1 - fu) * (1 - fv) : 0.0f, same[1] ? fu * (1 - fv) : 0.0f,
+                        same[2] ? (1 - fu) * fv : 0.0f, same[3] ? fu * fv : 0.0f};
+    const float wsum = w[0] + w[1] + w[2] + w[3];
+    if (!(wsum > 0.0f)) continue;
+    float acc[C] = {};
+    for (int k = 0; k < 4; ++k) {
+      if (!same[k]) continue;  // also keeps reads inside the image on its border
+      const std::uint8_t* px = color.data + static_cast<std::size_t>(y0 + (k >> 1)) * color.stride +
+                               static_cast<std::size_t>(x0 + (k & 1)) * C;
+      for (int ch_i = 0; ch_i < C; ++ch_i) acc[ch_i] += w[k] * px[ch_i];
+    }
+    std::uint8_t* o = out + i * C;
+    const float inv = 1.0f / wsum;
+    for (int ch_i = 0; ch_i < C; ++ch_i) o[ch_i] = static_cast<std::uint8_t>(std::min(255.0f, acc[ch_i] * inv + 0.5f));
+    if (valid) valid[i] = 1;
+    ++assigned;
+  }
+  return assigned;
+}
+
+DepthColorRegistration::DepthColorRegistration(const CameraModel& depth_camera, const CameraModel& color_camera,
+                                               const Rigid3d& color_from_depth, const RegistrationOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  Require(depth_camera.width() > 0 && depth_camera.height() > 0, "depth_camera", "a non-empty image size");
+  Require(color_camera.width() > 0 && color_camera.height() > 0, "color_camera", "a non-empty image size");
+  Require(color_from_depth.R.allFinite() && color_from_depth.t.allFinite() &&
+              (color_from_depth.R.transpose() * color_from_depth.R - Eigen::Matrix3d::Identity()).norm() < 1e-6,
+          "color_from_depth", "a finite rigid transform (orthonormal R)");
+  Require(options.occlusion_tolerance >= 0.0 && options.occlusion_tolerance < 1.0, "occlusion_tolerance",
+          "a fraction of the depth in [0, 1)");
+  Require(options.splat_margin >= 0.0 && options.splat_margin <= 2.0, "splat_margin", "0 to 2 pixels");
+  impl_->depth_cam = depth_camera;
+  impl_->color_cam = color_camera;
+  impl_->pose = color_from_depth;
+  impl_->opt = options;
+  impl_->Build();
+}
+
+DepthColorRegistration::~DepthColorRegistration() = default;
+
+const CameraModel& DepthColorRegistration::depth_camera() const { return impl_->depth_cam; }
+const CameraModel& DepthColorRegistration::color_camera() const { return impl_->color_cam; }
+const Rigid3d& DepthColorRegistration::color_from_depth() const { return impl_->pose; }
+const RegistrationOptions& DepthColorRegistration::options() const { return impl_->opt; }
+
+void DepthColorRegistration::DepthToColor(const DepthView& depth, float* out, std::size_t out_stride) const {
+  Require(out != nullptr, "out", "an output buffer");
+  const std::size_t stride = out_stride ? out_stride : static_cast<std::size_t>(impl_->cw);
+  Require(stride >= static_cast<std::size_t>(impl_->cw), "out_stride", "at least the colour image's width");
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->RegisterAny(depth, out, stride, false);
+}
+
+std::size_t DepthColorRegistration::ColorToDepth(const DepthView& depth, const ColorView& color, std::uint8_t* out,
+                                                 std::uint8_t* valid) const {
+  Impl& m = *impl_;
+  Require(color.data != nullptr && color.width == m.cw && color.height == m.ch, "color",
+          "the colour camera's size " + std::to_string(m.cw) + "x" + std::to_string(m.ch) + ", got " +
+              std::to_string(color.width) + "x" + std::to_string(color.height));
+  Require(color.channels == 1 || color.channels == 3 || color.channels == 4, "color", "1, 3 or 4 channels");
+  Require(color.stride >= static_cast<std::size_t>(color.width) * color.channels, "color", "rows of width * channels bytes");
+  Require(out != nullptr, "out", "an output buffer");
+  std::lock_guard<std::mutex> lock(m.mutex);
+  const std::size_t n = static_cast<std::size_t>(m.dw) * m.dh;
+  m.pu.resize(n), m.pv.resize(n), m.pz.resize(n);
+  m.zbuf.resize(static_cast<std::size_t>(m.cw) * m.ch);
+  m.RegisterAny(depth, m.zbuf.data(), m.cw, true);
+
+  std::size_t assigned = 0;
+  switch (color.channels) {
+    case 1: assigned = m.SampleColors<1>(color, out, valid); break;
+    case 3: assigned = m.SampleColors<3>(color, out, valid); break;
+    default: assigned = m.SampleColors<4>(color, out, valid); break;
+  }
+  return assigned;
+}
+
+}  // namespace stereorig

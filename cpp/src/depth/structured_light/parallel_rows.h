@@ -1,0 +1,27 @@
+#pragma once
+// Row-band parallelism for the simulator: bands are fixed by the image, not the thread count, and every
+// pixel is computed independently, so results do not depend on how many threads run.
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <vector>
+
+namespace stereorig::speckle_detail {
+
+template <typename F>
+void ParallelRows(int rows, int num_threads, F&& fn) {
+  constexpr int kBand = 8;
+  const int bands = (rows + kBand - 1) / kBand;
+  int threads = num_threads > 0 ? num_threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(1, std::min(threads, bands));
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int b = next++; b < bands; b = next++) fn(b * kBand, std::min(rows, (b + 1) * kBand));
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+}
+
+}  // namespace stereorig::speckle_detail

@@ -1,0 +1,159 @@
+// Speckle decoding: our row matchers against the reference image, then 1/Z = 1/Z0 + d/(f b).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "stereorig/core/error.h"
+#include "stereorig/depth/structured_light.h"
+
+namespace stereorig {
+namespace {
+
+void CheckGeometry(const StructuredLightGeometry& g) {
+  Require(std::isfinite(g.focal) && g.focal > 0.0, "f", "expected a positive focal length in pixels");
+  Require(std::isfinite(g.baseline) && g.baseline != 0.0, "b", "expected a finite non-zero baseline in metres");
+  Require(std::isfinite(g.z0) && g.z0 > 0.0, "z0", "expected a positive reference distance in metres");
+}
+
+void CheckRange(double z_min, double z_max) {
+  Require(std::isfinite(z_min) && z_min > 0.0, "z_min", "expected a positive nearest depth in metres");
+  Require(!std::isnan(z_max) && z_max > z_min, "z_max", "expected a farthest depth greater than z_min");
+}
+
+// Local contrast normalization, (I - local mean) / (local std + eps) mapped to 8 bits: the IR image and the
+// reference differ by a gain (albedo, falloff, exposure) and an offset (ambient light) that SAD costs and the
+// matchers' intensity-based sub-pixel step would otherwise read as disparity error. Flat regions (shadows
+// lit only by ambient light) stay flat, so the matchers' uniqueness check leaves them unmatched.
+cv::Mat NormalizeContrast(const cv::Mat& image, int window, double eps) {
+  cv::Mat f, mean, sq, mean_sq;
+  image.convertTo(f, CV_32F);
+  const cv::Size k(window, window);
+  cv::boxFilter(f, mean, CV_32F, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::boxFilter(f.mul(f), mean_sq, CV_32F, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::Mat out(image.size(), CV_8UC1);
+  for (int y = 0; y < image.rows; ++y) {
+    const float* v = f.ptr<float>(y);
+    const float* m = mean.ptr<float>(y);
+    const float* m2 = mean_sq.ptr<float>(y);
+    uint8_t* o = out.ptr<uint8_t>(y);
+    for (int x = 0; x < image.cols; ++x) {
+      const float sd = std::sqrt(std::max(0.0f, m2[x] - m[x] * m[x]));
+      const float z = (v[x] - m[x]) / (sd + static_cast<float>(eps));
+      o[x] = static_cast<uint8_t>(std::clamp(128.0f + 40.0f * z, 0.0f, 255.0f) + 0.5f);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+double SpeckleDisparityFromDepth(const StructuredLightGeometry& g, double z) {
+  return g.focal * g.baseline * (1.0 / z - 1.0 / g.z0);
+}
+
+double SpeckleDepthFromDisparity(const StructuredLightGeometry& g, double d) {
+  const double inv = 1.0 / g.z0 + d / (g.focal * g.baseline);
+  return inv > 0.0 && std::isfinite(inv) ? 1.0 / inv : std::numeric_limits<double>::quiet_NaN();
+}
+
+void SpeckleDisparityRange(const StructuredLightGeometry& g, double z_min, double z_max, int* min_disparity,
+                           int* num_disparities) {
+  CheckGeometry(g);
+  CheckRange(z_min, z_max);
+  const double a = SpeckleDisparityFromDepth(g, z_min), b = SpeckleDisparityFromDepth(g, z_max);
+  const double lo = std::floor(std::min(a, b)) - 1.0, hi = std::ceil(std::max(a, b)) + 1.0;
+  Require(hi - lo < 4096.0, "z_min", "the depth range spans more than 4096 pixels of disparity");
+  *min_disparity = static_cast<int>(lo);
+  *num_disparities = static_cast<int>(hi - lo) + 1;
+}
+
+cv::Mat SpeckleDepthFromDisparity(const cv::Mat& disparity, const StructuredLightGeometry& g, double z_min,
+                                  double z_max) {
+  CheckGeometry(g);
+  CheckRange(z_min, z_max);
+  Require(disparity.type() == CV_32FC1, "disparity", "expected a CV_32FC1 disparity image");
+  cv::Mat depth(disparity.size(), CV_32FC1);
+  const double inv_z0 = 1.0 / g.z0, inv_fb = 1.0 / (g.focal * g.baseline);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int y = 0; y < disparity.rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    float* z = depth.ptr<float>(y);
+    for (int x = 0; x < disparity.cols; ++x) {
+      const double inv = inv_z0 + d[x] * inv_fb;  // NaN stays NaN
+      const double zz = 1.0 / inv;
+      z[x] = inv > 0.0 && zz >= z_min && zz <= z_max ? static_cast<float>(zz) : nan;
+    }
+  }
+  return depth;
+}
+
+StereoBlockOptions SpeckleDecodeOptions::DefaultBlock() {
+  StereoBlockOptions o;
+  o.block_size = 9;
+  o.uniqueness = 0.05;
+  o.lr_check = 1.0;
+  o.speckle_size = 60;
+  o.speckle_range = 1.0;
+  o.fill = false;
+  return o;
+}
+
+StereoSGMOptions SpeckleDecodeOptions::DefaultSGM() {
+  StereoSGMOptions o;
+  o.paths = 4;
+  o.census_width = 9;
+  o.census_height = 7;
+  o.uniqueness = 0.05;
+  o.lr_check = 1.0;
+  o.speckle_size = 60;
+  o.speckle_range = 1.0;
+  o.fill = false;
+  return o;
+}
+
+SpeckleDecoder::SpeckleDecoder(const StructuredLightGeometry& geometry, const SpeckleDecodeOptions& options)
+    : geometry_(geometry), options_(options) {
+  CheckGeometry(geometry);
+  Require(options.normalize_window == 0 || (options.normalize_window >= 3 && options.normalize_window % 2 == 1),
+          "normalize_window", "expected 0 (off) or an odd window of at least 3 pixels");
+  Require(std::isfinite(options.normalize_eps) && options.normalize_eps > 0.0, "normalize_eps",
+          "expected a positive intensity (8-bit DN)");
+  SpeckleDisparityRange(geometry, options.z_min, options.z_max, &min_disparity_, &num_disparities_);
+  if (options.method == SpeckleMatcher::kBlock) {
+    StereoBlockOptions o = options.block;
+    o.min_disparity = min_disparity_;
+    o.num_disparities = num_disparities_;
+    o.fill = false;
+    block_ = std::make_shared<StereoBlockMatcher>(o);
+  } else {
+    StereoSGMOptions o = options.sgm;
+    o.min_disparity = min_disparity_;
+    o.num_disparities = num_disparities_;
+    o.fill = false;
+    sgm_ = std::make_shared<StereoSGM>(o);
+  }
+}
+
+cv::Mat SpeckleDecoder::Decode(const cv::Mat& ir, const cv::Mat& reference, cv::Mat* disparity) const {
+  Require(!ir.empty() && (ir.type() == CV_8UC1 || ir.type() == CV_16UC1), "ir",
+          "expected a single-channel uint8 or uint16 IR image");
+  Require(reference.type() == ir.type() && reference.size() == ir.size(), "reference",
+          "expected an image of the IR image's size and type");
+  cv::Mat a = ir, b = reference;
+  if (options_.normalize_window > 0) {
+    const double eps = options_.normalize_eps * (ir.depth() == CV_16U ? 256.0 : 1.0);
+    a = NormalizeContrast(ir, options_.normalize_window, eps);
+    b = NormalizeContrast(reference, options_.normalize_window, eps);
+  }
+  const cv::Mat d = block_ ? block_->Compute(a, b) : sgm_->Compute(a, b);
+  if (disparity) *disparity = d;
+  return SpeckleDepthFromDisparity(d, geometry_, options_.z_min, options_.z_max);
+}
+
+cv::Mat DecodeSpeckle(const cv::Mat& ir, const cv::Mat& reference, const StructuredLightGeometry& geometry,
+                      const SpeckleDecodeOptions& options, cv::Mat* disparity) {
+  return SpeckleDecoder(geometry, options).Decode(ir, reference, disparity);
+}
+
+}  // namespace stereorig
