@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Structured-light depth: registration, point clouds and the error model (H-sl and H-dcal add their tables here).
+"""Structured-light depth: registration, point clouds, the error model, speckle decoding, depth-camera calibration.
 
 Tables, each a function in TABLES run in order by main() (add a table: write a function taking the parsed
 arguments and printing its table, then append it to TABLES):
@@ -15,6 +15,11 @@ arguments and printing its table, then append it to TABLES):
   error model   sigma_Z of the Kinect-like sensor (f 580 px, b 7.5 cm, sigma_d 0.07 px), its depth quantization step
                 (1/8 px disparity), the combined sigma against a Monte Carlo of noisy, quantized disparities, and a
                 calibrated stereo rig (f 700 px, B 12 cm, sigma_d 0.25 px) at 0.5 to 5 m.
+  decode        simulated speckle scenes at 1-4 m decoded by ours (block matcher, SGM) and OpenCV (StereoBM,
+                StereoSGBM) on the same IR / reference pairs: RMS error vs the model's sigma_Z, density, ms and fps
+                (benchmarks/_structured_light_decode.py), then the same through the Python API.
+  depth calibration  IR intrinsics, color_from_depth and the depth correction on simulated views, against
+                cv::stereoCalibrate on the same corners (benchmarks/_depth_calibration_table.py).
 Usage: structured_light.py [--frames N] [--only NAME[,NAME...]]   (stereorig must be importable: make build, or
 PYTHONPATH=build/<dir>-site). Exit status 0, or 1 when stereorig cannot be imported.
 """
@@ -196,8 +201,24 @@ def error_model_table(args: argparse.Namespace) -> None:
               f"{1e3 * total:11.2f} | {1e3 * measured:14.2f} | {measured / total:10.3f} | {1e3 * rig.sigma(z):14.2f} |")
 
 
-# Other helpers: append your table functions here (one line each).
-TABLES: List[Callable[[argparse.Namespace], None]] = [registration_table, error_model_table]
+def decode_table(args: argparse.Namespace) -> None:
+    """Speckle decoding at 1-4 m, ours vs OpenCV (C++, bench_structured_light), then through the Python API."""
+    from _structured_light_decode import decode_table as cpp_table, python_table
+
+    if cpp_table([]) != 0:
+        raise SystemExit("structured_light.py: bench_structured_light failed")
+    python_table()
+
+
+def depth_calibration_table(args: argparse.Namespace) -> None:
+    """Depth-camera calibration on simulated IR + colour views and planes, against cv::stereoCalibrate."""
+    from _depth_calibration_table import depth_calibration_table as table
+
+    table()
+
+
+TABLES: List[Callable[[argparse.Namespace], None]] = [registration_table, error_model_table, decode_table,
+                                                      depth_calibration_table]
 
 
 def main(argv: List[str]) -> int:

@@ -46,3 +46,11 @@ target_compile_options(bench_devices PRIVATE -Wall -Wextra -Wpedantic)
 add_executable(bench_structured_light bench_structured_light.cpp)
 target_link_libraries(bench_structured_light PRIVATE stereorig opencv_calib3d opencv_imgproc opencv_core)
 target_compile_options(bench_structured_light PRIVATE -Wall -Wextra -Wpedantic)
+# V4L2 capture + decode, ours vs OpenCV's VideoCapture (CAP_V4L2): benchmarks/v4l2.py runs it inside the VM.
+find_package(OpenCV 4 QUIET COMPONENTS videoio)
+if(OpenCV_videoio_FOUND OR TARGET opencv_videoio)
+  add_executable(bench_v4l2 bench_v4l2.cpp)
+  target_link_libraries(bench_v4l2 PRIVATE stereorig opencv_videoio opencv_imgproc opencv_core)
+  target_include_directories(bench_v4l2 PRIVATE "${PROJECT_SOURCE_DIR}/cpp/src")  # devices/v4l2/v4l2_decode.h
+  target_compile_options(bench_v4l2 PRIVATE -Wall -Wextra -Wpedantic)
+endif()
