@@ -5,6 +5,7 @@ project(stereorig VERSION 0.1.0 LANGUAGES CXX)
 # bindings/ builds the Python extension on top of it.
 option(STEREORIG_BUILD_PYTHON "Build the pybind11 extension module" ON)
 option(STEREORIG_BUILD_TESTS "Build the GoogleTest unit tests" OFF)
+option(STEREORIG_BUILD_BENCHMARKS "Build the C++ benchmark binaries (benchmarks/*.py run them)" ${STEREORIG_BUILD_TESTS})
 option(STEREORIG_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 
 set(CMAKE_CXX_STANDARD 17)

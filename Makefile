@@ -7,6 +7,9 @@ BUILD := build/wheel
 JOBS ?= 2
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 export CCACHE_DIR ?= $(CURDIR)/build/ccache
+# Paths under the checkout hashed relative to the build dir: the standalone build of `make test-examples`
+# (build/standalone) then reuses the wheel build's objects (build/wheel) instead of compiling the library again.
+export CCACHE_BASEDIR ?= $(CURDIR)
 
 .PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan test-hardware test-v4l2 demo bench clean
 
@@ -57,7 +60,7 @@ test-stubs: build
 # AddressSanitizer + UBSan on the C++ unit tests (separate build dir).
 test-asan: deps venv
 	$(VENV)/bin/cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DSTEREORIG_SANITIZE=ON -DSTEREORIG_BUILD_PYTHON=OFF -DSTEREORIG_BUILD_TESTS=ON \
+	  -DSTEREORIG_SANITIZE=ON -DSTEREORIG_BUILD_PYTHON=OFF -DSTEREORIG_BUILD_TESTS=ON -DSTEREORIG_BUILD_BENCHMARKS=OFF \
 	  -DCMAKE_MAKE_PROGRAM=$(CURDIR)/$(VENV)/bin/ninja
 	$(VENV)/bin/cmake --build build/asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \

@@ -47,5 +47,7 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/stereorig/version.h"
 
 if(STEREORIG_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(STEREORIG_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()

@@ -36,10 +36,22 @@ def build_example(name: str, package_arg: str) -> None:
     print(f"example ({name}): {out.splitlines()[0]}; {EXPECTED}")
 
 
+def wheel_compiler() -> list[str]:
+    """The wheel build's C++ compiler (scikit-build-core takes Python's, e.g. g++, where CMake alone finds c++):
+    with the same compiler path and the Makefile's CCACHE_BASEDIR, ccache serves the standalone build's library
+    objects from the wheel build's instead of compiling them again."""
+    cache = ROOT / "build" / "wheel" / "CMakeCache.txt"
+    if cache.is_file():
+        for line in cache.read_text().splitlines():
+            if line.startswith("CMAKE_CXX_COMPILER:"):
+                return [f"-DCMAKE_CXX_COMPILER={line.partition('=')[2]}"]
+    return []
+
+
 def standalone_install() -> Path:
     build, prefix = ROOT / "build" / "standalone", ROOT / "build" / "install"
     shutil.rmtree(prefix, ignore_errors=True)
-    run([CMAKE, "-S", str(ROOT), "-B", str(build), *NINJA, "-DCMAKE_BUILD_TYPE=Release",
+    run([CMAKE, "-S", str(ROOT), "-B", str(build), *NINJA, "-DCMAKE_BUILD_TYPE=Release", *wheel_compiler(),
          "-DSTEREORIG_BUILD_PYTHON=OFF", "-DSTEREORIG_BUILD_TESTS=OFF", f"-DCMAKE_INSTALL_PREFIX={prefix}"])
     run([CMAKE, "--build", str(build)])
     run([CMAKE, "--install", str(build)])
