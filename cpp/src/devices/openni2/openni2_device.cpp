@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -667,11 +668,22 @@ void Openni2Device::StopRecording() {
   });
 }
 
+// Debian's OniFile player thread (PlayerDevice::MainLoop) walks the device's stream list without its lock, and
+// oniStreamDestroy unlinks and frees list nodes: a destroy can free the node the thread is reading (SIGSEGV in
+// libOniFile, seen about once in 25 closes of a played-out recording under load). While any stream runs, the
+// thread walks the list all the time (at the end of a recording that does not loop it reads nothing and spins);
+// once none runs, it walks it once per 10 ms sleep. So the streams are stopped first, the thread is given time to
+// reach that sleep, and then they are destroyed together, well inside one sleep.
+void Openni2Device::SettlePlayerLocked() {
+  if (options_.playback) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+}
+
 void Openni2Device::Close() {
   OniThread::Get().Call([&] {
     std::lock_guard<std::mutex> lock(control_);
     if (closed_) return;
     StopLocked();
+    SettlePlayerLocked();
     closed_ = true;
     runtime_->Unwatch(this);
     for (Stream& s : streams_) oniStreamDestroy(s.handle);

@@ -93,6 +93,7 @@ class Openni2Device final : public Device, private DeviceEvents, private FrameSo
   void Abandon() override;
 
   void StopLocked();
+  void SettlePlayerLocked();  // see the .cpp: Debian's OniFile races stream destruction
   Frame MakeFrame(OniFrame* frame, const Stream& stream);
   [[noreturn]] void Fail(const std::string& what, OniStatus status) const;
 
