@@ -75,6 +75,11 @@ class SpeckleDecoder {
   int min_disparity_ = 0, num_disparities_ = 1;
   std::shared_ptr<StereoSGM> sgm_;
   std::shared_ptr<StereoBlockMatcher> block_;
+  // The last reference image and its contrast-normalized form (shared by copies; Decode may run on several
+  // threads at once).
+  struct ReferenceCache;
+  std::shared_ptr<ReferenceCache> reference_cache_;
+  cv::Mat NormalizedReference(const cv::Mat& reference, double eps) const;
 };
 
 // One-off decoding (builds a SpeckleDecoder).

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "stereorig/core/error.h"
@@ -26,23 +27,16 @@ void CheckRange(double z_min, double z_max) {
 // matchers' intensity-based sub-pixel step would otherwise read as disparity error. Flat regions (shadows
 // lit only by ambient light) stay flat, so the matchers' uniqueness check leaves them unmatched.
 cv::Mat NormalizeContrast(const cv::Mat& image, int window, double eps) {
-  cv::Mat f, mean, sq, mean_sq;
+  // OpenCV's vectorized per-element operations (the scalar loop this replaces cost ~10 ms per VGA image).
+  cv::Mat f, mean, mean_sq, sd, out;
   image.convertTo(f, CV_32F);
   const cv::Size k(window, window);
   cv::boxFilter(f, mean, CV_32F, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
   cv::boxFilter(f.mul(f), mean_sq, CV_32F, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
-  cv::Mat out(image.size(), CV_8UC1);
-  for (int y = 0; y < image.rows; ++y) {
-    const float* v = f.ptr<float>(y);
-    const float* m = mean.ptr<float>(y);
-    const float* m2 = mean_sq.ptr<float>(y);
-    uint8_t* o = out.ptr<uint8_t>(y);
-    for (int x = 0; x < image.cols; ++x) {
-      const float sd = std::sqrt(std::max(0.0f, m2[x] - m[x] * m[x]));
-      const float z = (v[x] - m[x]) / (sd + static_cast<float>(eps));
-      o[x] = static_cast<uint8_t>(std::clamp(128.0f + 40.0f * z, 0.0f, 255.0f) + 0.5f);
-    }
-  }
+  cv::max(mean_sq - mean.mul(mean), 0.0, sd);
+  cv::sqrt(sd, sd);
+  cv::divide(f - mean, sd + eps, f, 40.0);
+  f.convertTo(out, CV_8U, 1.0, 128.0);  // saturating, rounded
   return out;
 }
 
@@ -113,7 +107,7 @@ StereoSGMOptions SpeckleDecodeOptions::DefaultSGM() {
 }
 
 SpeckleDecoder::SpeckleDecoder(const StructuredLightGeometry& geometry, const SpeckleDecodeOptions& options)
-    : geometry_(geometry), options_(options) {
+    : geometry_(geometry), options_(options), reference_cache_(std::make_shared<ReferenceCache>()) {
   CheckGeometry(geometry);
   Require(options.normalize_window == 0 || (options.normalize_window >= 3 && options.normalize_window % 2 == 1),
           "normalize_window", "expected 0 (off) or an odd window of at least 3 pixels");
@@ -144,11 +138,30 @@ cv::Mat SpeckleDecoder::Decode(const cv::Mat& ir, const cv::Mat& reference, cv::
   if (options_.normalize_window > 0) {
     const double eps = options_.normalize_eps * (ir.depth() == CV_16U ? 256.0 : 1.0);
     a = NormalizeContrast(ir, options_.normalize_window, eps);
-    b = NormalizeContrast(reference, options_.normalize_window, eps);
+    b = NormalizedReference(reference, eps);
   }
   const cv::Mat d = block_ ? block_->Compute(a, b) : sgm_->Compute(a, b);
   if (disparity) *disparity = d;
   return SpeckleDepthFromDisparity(d, geometry_, options_.z_min, options_.z_max);
+}
+
+// The reference is the same image frame after frame: normalized once, reused while its pixels are unchanged
+// (compared in full, ~20 us for VGA, so an edited or different reference is never mistaken for the cached one).
+struct SpeckleDecoder::ReferenceCache {
+  std::mutex mutex;
+  cv::Mat raw, normalized;
+};
+
+cv::Mat SpeckleDecoder::NormalizedReference(const cv::Mat& reference, double eps) const {
+  ReferenceCache& c = *reference_cache_;
+  std::lock_guard<std::mutex> lock(c.mutex);
+  const bool same = !c.raw.empty() && c.raw.size() == reference.size() && c.raw.type() == reference.type() &&
+                    cv::norm(c.raw, reference, cv::NORM_INF) == 0;
+  if (!same) {
+    c.raw = reference.clone();
+    c.normalized = NormalizeContrast(reference, options_.normalize_window, eps);
+  }
+  return c.normalized;
 }
 
 cv::Mat DecodeSpeckle(const cv::Mat& ir, const cv::Mat& reference, const StructuredLightGeometry& geometry,
