@@ -39,24 +39,35 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
   const int pw = w + 2 * r;
 
   cv::Mat disparity(h, w, CV_32FC1), confidence(h, w, CV_32FC1);
-  const int chunk = 16;  // rows per task; column sums restart at each chunk, so tasks are independent
+  // Rows per task: the column sums restart at each task (2r extra rows), so tasks are independent and the
+  // result does not depend on the split; about four tasks per thread.
+  const int chunk = std::clamp((h + 4 * threads - 1) / (4 * threads), 16, 64);
   stereo_detail::ParallelFor((h + chunk - 1) / chunk, threads, [&](int task) {
-    std::vector<uint16_t> colsum(static_cast<size_t>(d) * pw), cost(static_cast<size_t>(w) * dp, 0),
-        total(3 * static_cast<size_t>(dp) + 32);
+    // Column sums and costs are pixel-major with the disparities contiguous (dp of them, the kernels'
+    // layout), so every inner loop runs over disparities and the compiler vectorises it.
+    std::vector<uint16_t> colsum(static_cast<size_t>(pw) * dp), cost(static_cast<size_t>(w) * dp, 0),
+        total(3 * static_cast<size_t>(dp) + 32), acc(dp);
+    std::vector<uint8_t> right_reversed(pw);
     std::vector<uint32_t> rscratch(static_cast<size_t>(w) + dp);
     std::vector<sgm::WtaPixel> wta(w);
     std::vector<int16_t> right_best(w);
-    // |L(u) - R(u - s)| of padded row pr_y for every left padded column u (0 where u - s is outside).
+    // Adds sign * |L(u) - R(u - s)| of padded row py to the column sums, s = min_disparity + i, for the i
+    // where u - s lies inside the padded row (nothing elsewhere).
     auto add_row = [&](int py, int sign) {
       const uint8_t* a = pl.ptr<uint8_t>(py);
       const uint8_t* b = pr.ptr<uint8_t>(py);
-      for (int i = 0; i < d; ++i) {
-        const int s = o.min_disparity + i;
-        uint16_t* cs = colsum.data() + static_cast<size_t>(i) * pw;
-        const int u0 = std::clamp(s, 0, pw), u1 = std::clamp(pw + s, 0, pw);
-        for (int u = u0; u < u1; ++u) {
-          const int diff = std::abs(a[u] - b[u - s]);
-          cs[u] = static_cast<uint16_t>(cs[u] + sign * diff);
+      uint8_t* rev = right_reversed.data();  // rev[j] = b[pw - 1 - j]: R(u - s) = rev[pw - 1 - u + s]
+      for (int j = 0; j < pw; ++j) rev[j] = b[pw - 1 - j];
+      for (int u = 0; u < pw; ++u) {
+        const int i0 = std::max(0, u - pw + 1 - o.min_disparity), i1 = std::min(d, u - o.min_disparity + 1);
+        if (i0 >= i1) continue;
+        uint16_t* __restrict cs = colsum.data() + static_cast<size_t>(u) * dp;
+        const uint8_t* __restrict rr = rev + (pw - 1 - u + o.min_disparity);  // rr[i] = R(u - s_i)
+        const int au = a[u];
+        if (sign > 0) {
+          for (int i = i0; i < i1; ++i) cs[i] = static_cast<uint16_t>(cs[i] + std::abs(au - rr[i]));
+        } else {
+          for (int i = i0; i < i1; ++i) cs[i] = static_cast<uint16_t>(cs[i] - std::abs(au - rr[i]));
         }
       }
     };
@@ -69,14 +80,21 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
         add_row(y - 1, -1);
         add_row(y + 2 * r, 1);
       }
-      for (int i = 0; i < d; ++i) {
-        const uint16_t* cs = colsum.data() + static_cast<size_t>(i) * pw;
-        unsigned acc = 0;
-        for (int u = 0; u < 2 * r; ++u) acc += cs[u];
-        for (int x = 0; x < w; ++x) {
-          acc += cs[x + 2 * r];
-          cost[static_cast<size_t>(x) * dp + i] = static_cast<uint16_t>(acc);
-          acc -= cs[x];
+      // Window sums along the row: cost(x) = colsum(x) + ... + colsum(x + 2r), slid one column at a time.
+      uint16_t* __restrict sum = acc.data();
+      std::fill(acc.begin(), acc.end(), 0);
+      for (int u = 0; u < 2 * r; ++u) {
+        const uint16_t* __restrict cs = colsum.data() + static_cast<size_t>(u) * dp;
+        for (int i = 0; i < d; ++i) sum[i] = static_cast<uint16_t>(sum[i] + cs[i]);
+      }
+      for (int x = 0; x < w; ++x) {
+        const uint16_t* __restrict in = colsum.data() + static_cast<size_t>(x + 2 * r) * dp;
+        const uint16_t* __restrict out = colsum.data() + static_cast<size_t>(x) * dp;
+        uint16_t* __restrict c = cost.data() + static_cast<size_t>(x) * dp;
+        for (int i = 0; i < d; ++i) {
+          const uint16_t v = static_cast<uint16_t>(sum[i] + in[i]);
+          c[i] = v;
+          sum[i] = static_cast<uint16_t>(v - out[i]);
         }
       }
       k.wta_row(cost.data(), nullptr, w, o.min_disparity, d, dp, stereo_detail::Align64(total.data()), rscratch.data(),
