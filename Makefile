@@ -11,7 +11,7 @@ export CCACHE_DIR ?= $(CURDIR)/build/ccache
 # (build/standalone) then reuses the wheel build's objects (build/wheel) instead of compiling the library again.
 export CCACHE_BASEDIR ?= $(CURDIR)
 
-.PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan test-hardware test-v4l2 demo bench clean
+.PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan test-hardware test-v4l2 test-ros demo bench clean
 
 deps:
 	./scripts/install-deps.sh
@@ -50,6 +50,12 @@ test-examples: build
 test-v4l2: build
 	scripts/v4l2_vm/run --python $(VPY)
 
+# ROS 1 integration (stereorig.ros) against Debian 12's ROS: a private rosmaster on a free loopback port,
+# our undistort node next to Debian's image_proc. Debian's ROS Python (/usr/lib/python3/dist-packages) goes
+# after the venv's site-packages (tests/ros/conftest.py), so the venv's NumPy 2 wins over Debian's.
+test-ros: build
+	$(VPY) -m pytest -q tests/ros
+
 # Real cameras (Xtion / PrimeSense / Kinect v1) plugged into this machine; fails when none is present.
 test-hardware: build
 	cd tests && ../$(VPY) -m pytest -q hardware
@@ -57,9 +63,11 @@ test-hardware: build
 test-stubs: build
 	$(VPY) scripts/check_stubs.py
 
-# AddressSanitizer + UBSan on the C++ unit tests (separate build dir).
+# AddressSanitizer + UBSan on the C++ unit tests (separate build dir). -O1 -g1 (line tables only): reports keep
+# file:line, and the build takes about half the time of -O2 -g (measured on calibrate.cpp: 175 s vs 312 s).
 test-asan: deps venv
 	$(VENV)/bin/cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
 	  -DSTEREORIG_SANITIZE=ON -DSTEREORIG_BUILD_PYTHON=OFF -DSTEREORIG_BUILD_TESTS=ON -DSTEREORIG_BUILD_BENCHMARKS=OFF \
 	  -DCMAKE_MAKE_PROGRAM=$(CURDIR)/$(VENV)/bin/ninja
 	$(VENV)/bin/cmake --build build/asan -j $(JOBS)

@@ -13,6 +13,10 @@ packages=(
   qemu-system-x86  # `make test-v4l2`: boots Debian's kernel with the vivid V4L2 test driver (TCG, no KVM needed)
   busybox-static  # `make test-v4l2`: the VM's initramfs userland (init, insmod, mount, chroot)
   kmod  # `make test-v4l2`: depmod -b, to order vivid's dependent modules from modules.dep
+  # `make test-ros`: Debian's ROS 1 (rospy, messages, a master) and image_proc, the reference our undistort
+  # node is compared with (Debian ships no package.xml for nodelet: tests/ros/conftest.py supplies one).
+  python3-rospy python3-rosmaster python3-sensor-msgs python3-stereo-msgs python3-message-filters python3-rosbag
+  ros-image-proc ros-stereo-image-proc rosout python3-roslaunch libimage-proc-dev libstereo-image-proc-dev
 )
 missing=()
 for p in "${packages[@]}"; do
