@@ -31,7 +31,7 @@ build: venv
 	$(VPY) -m pip install -q --no-build-isolation --no-deps \
 	  -C build-dir=$(BUILD) -C cmake.define.STEREORIG_BUILD_TESTS=ON .
 
-test: build test-cpp test-python test-examples test-stubs test-asan test-v4l2
+test: build test-cpp test-python test-examples test-stubs test-asan test-v4l2 test-ros
 	@echo "make test: all suites passed"
 
 test-cpp: build

@@ -1,0 +1,72 @@
+"""image_proc's rectify step without ROS: maps from a CameraInfo, rebuilt only when it changes.
+
+Matches Debian's image_proc (image_geometry + debayer) on purpose, so the node is a drop-in:
+maps as cv::initUndistortRectifyMap(K, D, R, P) in fixed point, bilinear remap, black outside, and the
+grey image taken *before* rectification with OpenCV's integer RGB->grey weights.
+"""
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from stereorig import CameraModel, Undistorter
+from stereorig.ros.conversions import camera_info_fields, camera_info_to_camera_model
+
+# Encodings whose image_rect_gray the node can form as image_proc does (its debayer step): mono images pass
+# through, colour ones are converted to mono8. Depth-like ones (16UC1, 32FC1) are rectified only.
+GRAY_SOURCES = ("mono8", "mono16", "rgb8", "bgr8")
+RECTIFIABLE = GRAY_SOURCES + ("16UC1", "32FC1")
+
+
+def to_gray(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[Any]:
+    """Grey of an image as cv::cvtColor(..., COLOR_RGB2GRAY / COLOR_BGR2GRAY): 14-bit fixed-point weights
+    0.299 R + 0.587 G + 0.114 B, rounded; mono images unchanged."""
+    if encoding in ("mono8", "mono16"):
+        return image
+    if image.ndim != 3 or image.shape[2] != 3:
+        raise ValueError(f"image: {encoding} expects an (H, W, 3) array, got shape {image.shape}")
+    if encoding not in ("rgb8", "bgr8"):
+        raise ValueError(f"encoding: expected one of {GRAY_SOURCES}, got {encoding!r}")
+    red, blue = (0, 2) if encoding == "rgb8" else (2, 0)
+    channels = image.astype(np.uint32)
+    grey: npt.NDArray[np.uint32] = (channels[..., red] * 4899 + channels[..., 1] * 9617 + channels[..., blue] * 1868 + (1 << 13)) >> 14
+    return grey.astype(np.uint8)
+
+
+class CameraInfoRectifier:
+    """Rectifies images of the camera described by the last CameraInfo given to ``update``."""
+
+    def __init__(self) -> None:
+        self._key: Optional[tuple[Any, ...]] = None
+        self._undistorter: Optional[Undistorter] = None
+        self.camera: Optional[CameraModel] = None
+
+    def update(self, info: Any) -> bool:
+        """Takes a CameraInfo; rebuilds the maps only when its calibration differs. True when rebuilt.
+        Raises ValueError for a CameraInfo that cannot be rectified (uncalibrated, unsupported fields)."""
+        camera = camera_info_to_camera_model(info)
+        fields = camera_info_fields(camera)
+        key = tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in sorted(fields.items()))
+        if key == self._key:
+            return False
+        if camera.K[0, 0] == 0.0:
+            raise ValueError("info.K: the camera is uncalibrated (fx = 0)")
+        # image_geometry copies the raw image when every distortion coefficient is zero, whatever R and P
+        # say; doing the same keeps the output identical to image_proc's.
+        passthrough = not np.any(camera.dist)
+        undistorter = None if passthrough else Undistorter(camera, new_K=camera.P, R=camera.R)
+        self._key, self._undistorter, self.camera = key, undistorter, camera
+        return True
+
+    def rectify(self, image: npt.NDArray[Any]) -> npt.NDArray[Any]:
+        """The rectified image (same dtype and channels) of a raw one of the current camera."""
+        if self.camera is None:
+            raise ValueError("image: no camera_info received yet to rectify it with")
+        if image.shape[1] != self.camera.width or image.shape[0] != self.camera.height:
+            raise ValueError(f"image: size {image.shape[1]}x{image.shape[0]} differs from camera_info's "
+                             f"{self.camera.width}x{self.camera.height}")
+        if self._undistorter is None:
+            return np.array(image)
+        return self._undistorter(np.ascontiguousarray(image))

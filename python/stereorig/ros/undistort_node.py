@@ -1,0 +1,79 @@
+"""``stereorig-ros-undistort``: a drop-in for image_proc's rectify step (ROS 1).
+
+Subscribes ``image_raw`` and ``camera_info`` (exact-time synchronized) in the node's namespace and
+publishes, with the input's header:
+  ``image_rect``        the rectified image, same encoding as the input (image_proc's ``image_rect_color``)
+  ``image_rect_gray``   the rectified grey image (image_proc's ``image_rect``): mono8 for mono8/rgb8/bgr8,
+                        mono16 for mono16 as image_proc passes mono images through; not published for
+                        16UC1/32FC1, which are rectified into ``image_rect`` only
+  ``camera_info_rect``  the rectified camera: K = P[:3, :3], no distortion, R = I, the same P
+Bayer input is not supported yet (image_proc debayers it first): such frames are dropped with an error.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any, Optional, Sequence
+
+import numpy as np
+# Debian's ROS Python has no type information, and mypy may not see it at all (venvs): typed as Any.
+import message_filters  # type: ignore[import-not-found,import-untyped,unused-ignore]
+import rospy  # type: ignore[import-not-found,import-untyped,unused-ignore]
+from sensor_msgs.msg import CameraInfo, Image  # type: ignore[import-not-found,import-untyped,unused-ignore]
+
+from stereorig import CameraModel
+from stereorig.ros.conversions import camera_model_to_camera_info, image_to_numpy, numpy_to_image
+from stereorig.ros.rectify import GRAY_SOURCES, RECTIFIABLE, CameraInfoRectifier, to_gray
+
+
+def rectified_camera(camera: CameraModel) -> CameraModel:
+    """The camera the rectified image is seen with: P's intrinsics, no distortion, the same P."""
+    return CameraModel(camera.P[:, :3], size=camera.size, model="pinhole", P=camera.P)
+
+
+class UndistortNode:
+    def __init__(self, queue_size: int = 5) -> None:
+        self._rectifier = CameraInfoRectifier()
+        self._rect_info: Optional[CameraInfo] = None
+        self._pub_rect = rospy.Publisher("image_rect", Image, queue_size=queue_size)
+        self._pub_gray = rospy.Publisher("image_rect_gray", Image, queue_size=queue_size)
+        self._pub_info = rospy.Publisher("camera_info_rect", CameraInfo, queue_size=queue_size)
+        # Large receive buffers: rospy's default (64 KiB) makes big images lag behind on TCP.
+        image_sub = message_filters.Subscriber("image_raw", Image, queue_size=queue_size, buff_size=1 << 24)
+        info_sub = message_filters.Subscriber("camera_info", CameraInfo, queue_size=queue_size)
+        self._sync = message_filters.TimeSynchronizer([image_sub, info_sub], queue_size)
+        self._sync.registerCallback(self._on_frame)
+
+    def _on_frame(self, image_msg: Image, info_msg: CameraInfo) -> None:
+        try:
+            self._process(image_msg, info_msg)
+        except (ValueError, TypeError) as error:  # bad input must not kill the node; say why, not too often
+            rospy.logerr_throttle(5.0, f"stereorig-ros-undistort: dropping frame: {error}")
+
+    def _process(self, image_msg: Image, info_msg: CameraInfo) -> None:
+        encoding = image_msg.encoding
+        if encoding not in RECTIFIABLE:
+            raise ValueError(f"image_raw.encoding: expected one of {RECTIFIABLE}, got {encoding!r}")
+        if self._rectifier.update(info_msg):
+            assert self._rectifier.camera is not None
+            self._rect_info = camera_model_to_camera_info(rectified_camera(self._rectifier.camera))
+        raw = image_to_numpy(image_msg)
+        rect = self._rectifier.rectify(raw)
+        self._pub_rect.publish(numpy_to_image(rect, encoding, header=image_msg.header))
+        if encoding in GRAY_SOURCES:
+            gray = self._rectifier.rectify(to_gray(raw, encoding))
+            gray_encoding = "mono16" if gray.dtype == np.uint16 else "mono8"
+            self._pub_gray.publish(numpy_to_image(gray, gray_encoding, header=image_msg.header))
+        assert self._rect_info is not None
+        self._rect_info.header = info_msg.header
+        self._pub_info.publish(self._rect_info)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> None:
+    args = list(sys.argv if argv is None else argv)
+    rospy.init_node("stereorig_undistort", argv=args)
+    UndistortNode(queue_size=int(rospy.get_param("~queue_size", 5)))
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()
