@@ -7,28 +7,16 @@ is a package so that this conftest does not shadow tests/conftest.py (whose open
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
-import sys
-import time
-import xmlrpc.client
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Callable, Optional
 
 import pytest
 
-from .ros_paths import IMAGE_PROC, ROS_PYTHON, START_TIMEOUT, use_ros_python
-
-NODELET_MANIFEST = """<?xml version="1.0"?>
-<package format="2">
-  <name>nodelet</name>
-  <version>1.10.2</version>
-  <description>Manifest only, for pluginlib's package lookup.</description>
-  <maintainer email="none@example.invalid">none</maintainer>
-  <license>BSD</license>
-</package>
-"""
+from .ros_master import launch as launch_process
+from .ros_master import ros_environment, start_master, stop
+from .ros_paths import IMAGE_PROC, use_ros_python
 
 
 def pytest_ignore_collect(collection_path: Path, config: pytest.Config) -> Optional[bool]:
@@ -42,56 +30,14 @@ def pytest_ignore_collect(collection_path: Path, config: pytest.Config) -> Optio
     return True
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
-
-
-def _stop(process: subprocess.Popen[bytes]) -> None:
-    """SIGINT first (ROS nodes shut down cleanly on it), then SIGKILL to the whole process group."""
-    if process.poll() is None:
-        os.killpg(process.pid, 2)
-        try:
-            process.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            os.killpg(process.pid, 9)
-            process.wait(timeout=5)
-
-
 @pytest.fixture(scope="session")
 def ros_env(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]]:
     """Environment of a running private rosmaster on a free loopback port (also set in os.environ)."""
     assert Path(IMAGE_PROC).exists(), "Debian's image_proc is missing: run `make deps`"
     root = tmp_path_factory.mktemp("ros")
-    site = root / "site"
-    site.mkdir()
-    (site / "sitecustomize.py").write_text(f"import sys\nsys.path.append({ROS_PYTHON!r})\n")
-    # Debian ships nodelet's library but not its package.xml, and image_proc's nodelet loader (pluginlib)
-    # looks the package up through rospack: a bare manifest on ROS_PACKAGE_PATH is all it needs.
-    manifest = root / "packages" / "nodelet" / "package.xml"
-    manifest.parent.mkdir(parents=True)
-    manifest.write_text(NODELET_MANIFEST)
-    port = _free_port()
-    env = dict(os.environ)
-    env.update(ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1", ROS_HOME=str(root / "home"),
-               ROS_LOG_DIR=str(root / "log"), ROS_PACKAGE_PATH=f"{root / 'packages'}:/usr/share",
-               PYTHONPATH=os.pathsep.join([str(site), *filter(None, [os.environ.get("PYTHONPATH")])]))
-    env.pop("ROS_NAMESPACE", None)
-    log = open(root / "rosmaster.log", "wb")
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=log,
-                              stderr=subprocess.STDOUT, start_new_session=True)
+    env = ros_environment(root)
+    master = start_master(env, root / "rosmaster.log")
     try:
-        proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-        deadline = time.monotonic() + START_TIMEOUT
-        while True:
-            assert master.poll() is None, f"rosmaster exited: {(root / 'rosmaster.log').read_text()}"
-            try:
-                proxy.getPid("/test")
-                break
-            except OSError:
-                assert time.monotonic() < deadline, "rosmaster did not answer"
-                time.sleep(0.05)
         saved = {k: os.environ.get(k) for k in env}
         os.environ.update(env)
         yield env
@@ -101,8 +47,7 @@ def ros_env(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]
             else:
                 os.environ[key] = value
     finally:
-        _stop(master)
-        log.close()
+        stop(master)
 
 
 @pytest.fixture(scope="session")
@@ -113,16 +58,13 @@ def launch(ros_env: dict[str, str], tmp_path_factory: pytest.TempPathFactory
     logs = tmp_path_factory.mktemp("logs")
 
     def start(command: list[str], namespace: str) -> subprocess.Popen[bytes]:
-        env = dict(ros_env, ROS_NAMESPACE=namespace)
-        log = open(logs / f"{Path(command[0]).name}-{namespace}-{len(processes)}.log", "wb")
-        process = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-        log.close()  # the child holds its own descriptor
-        processes.append(process)
-        return process
+        log = logs / f"{Path(command[0]).name}-{namespace}-{len(processes)}.log"
+        processes.append(launch_process(command, namespace, ros_env, log))
+        return processes[-1]
 
     yield start
     for process in processes:
-        _stop(process)
+        stop(process)
 
 
 @pytest.fixture(scope="session")

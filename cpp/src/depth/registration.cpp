@@ -246,6 +246,23 @@ std::size_t DepthColorRegistration::Impl::SampleColors(const ColorView& color, s
     bool same[4];
     const bool interior = x0 >= 0 && y0 >= 0 && x0 + 1 < cw && y0 + 1 < ch;
     const std::size_t at = interior ? static_cast<std::size_t>(y0) * cw + x0 : 0;
+    if (interior && std::abs(zb[at] - z) <= limit && std::abs(zb[at + 1] - z) <= limit &&
+        std::abs(zb[at + cw] - z) <= limit && std::abs(zb[at + cw + 1] - z) <= limit) {
+      // Inside a surface (most samples): all four neighbours show it. The same arithmetic, in the same order,
+      // as the general case below, without its per-neighbour tests (a third of the instructions per sample).
+      const float w0 = (1 - fu) * (1 - fv), w1 = fu * (1 - fv), w2 = (1 - fu) * fv, w3 = fu * fv;
+      const float inv = 1.0f / (w0 + w1 + w2 + w3);
+      const std::uint8_t* p0 = color.data + static_cast<std::size_t>(y0) * color.stride + static_cast<std::size_t>(x0) * C;
+      const std::uint8_t* p1 = p0 + color.stride;
+      std::uint8_t* o = out + i * C;
+      for (int c = 0; c < C; ++c) {
+        const float acc = w0 * p0[c] + w1 * p0[C + c] + w2 * p1[c] + w3 * p1[C + c];
+        o[c] = static_cast<std::uint8_t>(std::min(255.0f, acc * inv + 0.5f));
+      }
+      if (valid) valid[i] = 1;
+      ++assigned;
+      continue;
+    }
     if (interior) {
       same[0] = std::abs(zb[at] - z) <= limit;
       same[1] = std::abs(zb[at + 1] - z) <= limit;
