@@ -7,7 +7,8 @@ publishes, with the input's header:
                         mono16 for mono16 as image_proc passes mono images through; not published for
                         16UC1/32FC1, which are rectified into ``image_rect`` only
   ``camera_info_rect``  the rectified camera: K = P[:3, :3], no distortion, R = I, the same P
-Bayer input is not supported yet (image_proc debayers it first): such frames are dropped with an error.
+Each image is computed only while it has subscribers. Bayer input is not supported yet (image_proc debayers
+it first): such frames are dropped with an error.
 """
 from __future__ import annotations
 
@@ -57,10 +58,15 @@ class UndistortNode:
             assert self._rectifier.camera is not None
             self._rect_info = camera_model_to_camera_info(rectified_camera(self._rectifier.camera))
         raw = image_to_numpy(image_msg)
-        rect = self._rectifier.rectify(raw)
-        self._pub_rect.publish(numpy_to_image(rect, encoding, header=image_msg.header))
-        if encoding in GRAY_SOURCES:
-            gray = self._rectifier.rectify(to_gray(raw, encoding))
+        # Like image_proc, only outputs somebody listens to are computed; a mono image is its own grey one,
+        # so it is rectified once for both.
+        rect = None
+        if self._pub_rect.get_num_connections() > 0:
+            rect = self._rectifier.rectify(raw)
+            self._pub_rect.publish(numpy_to_image(rect, encoding, header=image_msg.header))
+        if encoding in GRAY_SOURCES and self._pub_gray.get_num_connections() > 0:
+            mono = encoding in ("mono8", "mono16")
+            gray = rect if mono and rect is not None else self._rectifier.rectify(to_gray(raw, encoding))
             gray_encoding = "mono16" if gray.dtype == np.uint16 else "mono8"
             self._pub_gray.publish(numpy_to_image(gray, gray_encoding, header=image_msg.header))
         assert self._rect_info is not None
