@@ -36,9 +36,12 @@ std::vector<std::uint8_t> Reference(const std::vector<std::uint8_t>& src, std::s
 
 std::vector<std::int64_t> TargetsOfThisCpu() {
   std::vector<std::int64_t> targets;
-  const std::int64_t supported = hwy::SupportedTargets();
-  for (std::int64_t bit = 1; bit != 0 && bit <= supported; bit <<= 1)
-    if (supported & bit) targets.push_back(bit);
+  // Unsigned: Highway's targets use the top bit too (a signed shift into it is undefined behaviour).
+  const std::uint64_t supported = static_cast<std::uint64_t>(hwy::SupportedTargets());
+  for (int i = 0; i < 64; ++i) {
+    const std::uint64_t bit = std::uint64_t{1} << i;
+    if (supported & bit) targets.push_back(static_cast<std::int64_t>(bit));
+  }
   return targets;
 }
 
