@@ -16,46 +16,14 @@
 #include <vector>
 
 #include "../tests/stereo/stereo_eval.h"
+#include "bench_common.h"
 #include "stereorig/stereo/sgm.h"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-using Matcher = std::function<cv::Mat(const cv::Mat&, const cv::Mat&)>;
-
-double ProcessCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-// Median wall time of repeated runs (at least 5, until min_time has passed), in ms, the mean CPU time of the
-// process per run (all threads; less sensitive than wall time to other load on the machine), the last output.
-double TimeMs(const Matcher& m, const cv::Mat& l, const cv::Mat& r, double min_time, cv::Mat* out, double* cpu_ms) {
-  *out = m(l, r);  // warm-up (allocations, dispatch)
-  std::vector<double> ms;
-  const auto start = Clock::now();
-  const double cpu0 = ProcessCpuMs();
-  while (ms.size() < 5 || std::chrono::duration<double>(Clock::now() - start).count() < min_time) {
-    const auto t0 = Clock::now();
-    *out = m(l, r);
-    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    if (ms.size() >= 200) break;
-  }
-  *cpu_ms = (ProcessCpuMs() - cpu0) / ms.size();
-  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
-  return ms[ms.size() / 2];
-}
-
-cv::Mat FromOpenCV(const cv::Mat& fixed16, int min_disparity) {
-  cv::Mat d(fixed16.size(), CV_32F);
-  for (int y = 0; y < d.rows; ++y)
-    for (int x = 0; x < d.cols; ++x) {
-      const int v = fixed16.at<int16_t>(y, x);
-      d.at<float>(y, x) = v < 16 * min_disparity ? NAN : v / 16.f;
-    }
-  return d;
-}
+using stereorig::bench::FromOpenCV;
+using stereorig::bench::TimeMs;
+using Matcher = stereorig::bench::PairFunction;
 
 Matcher OpenCVSGBM(int mode, int nd) {
   const int bs = 3;

@@ -17,47 +17,17 @@
 #include <vector>
 
 #include "../tests/depth/speckle_scenes.h"
+#include "bench_common.h"
 
 namespace {
 
 using namespace stereorig;
 using namespace stereorig::speckle_test;
-using Clock = std::chrono::steady_clock;
-using Decode = std::function<cv::Mat(const cv::Mat&, const cv::Mat&)>;  // depth, float metres, NaN = none
-
-double ProcessCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-// Median wall time (ms) of repeated decodes and the mean process CPU time per decode (all threads; on a
-// loaded machine CPU / threads is the better estimate of the wall time on free cores).
-double MedianMs(const Decode& decode, const cv::Mat& ir, const cv::Mat& ref, double min_time, cv::Mat* out,
-                double* cpu_ms) {
-  *out = decode(ir, ref);
-  std::vector<double> ms;
-  const auto start = Clock::now();
-  const double cpu0 = ProcessCpuMs();
-  while (ms.size() < 5 || std::chrono::duration<double>(Clock::now() - start).count() < min_time) {
-    const auto t0 = Clock::now();
-    *out = decode(ir, ref);
-    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    if (ms.size() >= 300) break;
-  }
-  *cpu_ms = (ProcessCpuMs() - cpu0) / ms.size();
-  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
-  return ms[ms.size() / 2];
-}
+using bench::Clock;
+using Decode = bench::PairFunction;  // depth, float metres, NaN = none
 
 cv::Mat OpenCVDepth(const cv::Mat& fixed16, int min_disparity) {
-  cv::Mat d(fixed16.size(), CV_32F);
-  for (int y = 0; y < d.rows; ++y)
-    for (int x = 0; x < d.cols; ++x) {
-      const int v = fixed16.at<int16_t>(y, x);
-      d.at<float>(y, x) = v < 16 * min_disparity ? NAN : v / 16.f;
-    }
-  return SpeckleDepthFromDisparity(d, Geometry(), 0.5, 5.0);
+  return SpeckleDepthFromDisparity(bench::FromOpenCV(fixed16, min_disparity), Geometry(), 0.5, 5.0);
 }
 
 struct Method {
@@ -155,7 +125,7 @@ int main(int argc, char** argv) {
     for (const Method& m : methods) {
       cv::Mat depth;
       double cpu_ms;
-      const double ms = MedianMs(m.decode, f.ir, reference, min_time, &depth, &cpu_ms);
+      const double ms = bench::TimeMs(m.decode, f.ir, reference, min_time, &depth, &cpu_ms, 300);
       const DepthScore all = Score(depth, f, Geometry(), m.sigma_d);
       const DepthScore s = sc.edges ? Score(depth, f, Geometry(), m.sigma_d, band) : all;
       std::printf("%-22s %-10s %10.5f %10.5f %7.3f %8.4f %8.4f %9.2f %7.1f %8.2f\n", m.name.c_str(), sc.name.c_str(),

@@ -82,9 +82,10 @@ cv::Mat SpeckleDepthFromDisparity(const cv::Mat& disparity, const StructuredLigh
   return depth;
 }
 
-StereoBlockOptions SpeckleDecodeOptions::DefaultBlock() {
-  StereoBlockOptions o;
-  o.block_size = 9;
+namespace {
+// The post-processing both decoders share: holes stay holes (NaN = the pattern is not matched there).
+template <typename Options>
+Options SpecklePostprocessing(Options o) {
   o.uniqueness = 0.05;
   o.lr_check = 1.0;
   o.speckle_size = 60;
@@ -92,18 +93,20 @@ StereoBlockOptions SpeckleDecodeOptions::DefaultBlock() {
   o.fill = false;
   return o;
 }
+}  // namespace
+
+StereoBlockOptions SpeckleDecodeOptions::DefaultBlock() {
+  StereoBlockOptions o;
+  o.block_size = 9;
+  return SpecklePostprocessing(o);
+}
 
 StereoSGMOptions SpeckleDecodeOptions::DefaultSGM() {
   StereoSGMOptions o;
   o.paths = 4;
   o.census_width = 9;
   o.census_height = 7;
-  o.uniqueness = 0.05;
-  o.lr_check = 1.0;
-  o.speckle_size = 60;
-  o.speckle_range = 1.0;
-  o.fill = false;
-  return o;
+  return SpecklePostprocessing(o);
 }
 
 SpeckleDecoder::SpeckleDecoder(const StructuredLightGeometry& geometry, const SpeckleDecodeOptions& options)
