@@ -109,6 +109,35 @@ def test_format_negotiation_reports_what_the_driver_applied() -> None:
             d.start(["depth"])
 
 
+def kernel_rate(frames: "list[stereorig.Frame]") -> "tuple[float, np.ndarray, np.ndarray]":
+    """(rate from kernel timestamps, sequence steps, timestamp steps) of consecutive frames."""
+    index = np.array([f.index for f in frames])
+    stamps = np.array([f.timestamp for f in frames])
+    return (index[-1] - index[0]) / (stamps[-1] - stamps[0]), np.diff(index), np.diff(stamps)
+
+
+def check_driver_sequence(frames: "list[stereorig.Frame]", max_skipped: int) -> "tuple[np.ndarray, np.ndarray]":
+    """Assert that stereorig delivered each dequeued buffer once, in order, and return the (steps, periods) of
+    the driver's sequence numbers and kernel stamps where the driver advanced.
+
+    vivid derives a buffer's sequence number and its timestamp from jiffies. When its thread overruns under the
+    emulated CPU (the guest kernel logs "schedule_timeout: wrong timeout value"), it fills the next buffer at
+    once and gives it the same sequence number and the same stamp (seen in CI: ..., 13, 14, 14, 15, ...). Those
+    are the driver's repeats, not ours: allowed, rare, and only with an identical stamp. Each frame's host
+    arrival time is ours and must increase strictly: no buffer is returned twice.
+    """
+    _, steps, period = kernel_rate(frames)
+    host = np.array([f.host_time for f in frames])
+    assert np.all(np.diff(host) > 0), "a frame was delivered twice"
+    repeats = steps == 0
+    assert np.all(steps >= 0), f"sequence went backwards: {[f.index for f in frames]}"
+    assert np.all(period[repeats] == 0), "a repeated sequence number with a different kernel stamp"
+    assert repeats.sum() <= 2, f"vivid repeated {repeats.sum()} sequence numbers: {[f.index for f in frames]}"
+    skipped = int((steps[~repeats] - 1).sum())
+    assert skipped <= max_skipped, f"sequence {[f.index for f in frames]}"
+    return steps[~repeats], period[~repeats]
+
+
 def test_streaming_yuyv_at_30_fps_with_kernel_timestamps_and_no_drops() -> None:
     with stereorig.open(URI, width=640, height=360, fps=30, format="YUYV", buffers=8) as d:
         # vivid stamps a buffer with the end of its frame period by default, which lies after its delivery;
@@ -122,22 +151,18 @@ def test_streaming_yuyv_at_30_fps_with_kernel_timestamps_and_no_drops() -> None:
         frames = [d.read(2.0).color for _ in range(61)]
         received = time.monotonic()
         stats = d.stats
-    index = np.array([f.index for f in frames])
+    rate, _, _ = kernel_rate(frames)
     stamps = np.array([f.timestamp for f in frames])
     host = np.array([f.host_time for f in frames])
-    steps = np.diff(index)
-    period = np.diff(stamps)
-    rate = (index[-1] - index[0]) / (stamps[-1] - stamps[0])
-    skipped = int((steps - 1).sum())
-    print(f"\nvivid 640x360 YUYV: {rate:.3f} fps from kernel timestamps, interval {np.mean(period / steps) * 1e3:.2f}"
-          f" ms +- {np.std(period / steps) * 1e3:.2f} ms; arrival - start of exposure "
-          f"{np.median(host - stamps) * 1e3:.2f} ms; sequence numbers skipped by the driver: {skipped}")
     # stereorig loses nothing: no set dropped from the read queue, and every frame the driver numbered in
     # between arrived. vivid itself skips sequence numbers when its thread wakes a frame late, which the
     # emulated CPU causes when the host is busy (0 of 60 on an idle host, 7 while the host ran the whole
     # pytest suite): allowed up to 10 %, and only where the kernel timestamps show the same gap.
     assert stats.dropped == 0 and stats.frame_sets >= 64
-    assert np.all(steps >= 1) and skipped <= 6, f"sequence {index.tolist()}"
+    steps, period = check_driver_sequence(frames, max_skipped=6)
+    print(f"\nvivid 640x360 YUYV: {rate:.3f} fps from kernel timestamps, interval {np.mean(period / steps) * 1e3:.2f}"
+          f" ms +- {np.std(period / steps) * 1e3:.2f} ms; arrival - start of exposure "
+          f"{np.median(host - stamps) * 1e3:.2f} ms; sequence numbers skipped by the driver: {int((steps - 1).sum())}")
     assert np.all(np.abs(period - steps / 30.0) < 0.5 / 30), (steps.tolist(), period.tolist())
     assert abs(rate - 30.0) < 0.3
     # Kernel timestamps are CLOCK_MONOTONIC, the clock of host_time: each frame arrives after its start of
@@ -344,13 +369,6 @@ def test_two_devices_stream_together_and_reopen_repeatedly() -> None:
             assert abs(fa.timestamp - fb.timestamp) < 1.0
 
 
-def kernel_rate(frames: "list[stereorig.Frame]") -> "tuple[float, np.ndarray, np.ndarray]":
-    """(rate from kernel timestamps, sequence steps, timestamp steps) of consecutive frames."""
-    index = np.array([f.index for f in frames])
-    stamps = np.array([f.timestamp for f in frames])
-    return (index[-1] - index[0]) / (stamps[-1] - stamps[0]), np.diff(index), np.diff(stamps)
-
-
 def test_svideo_input_with_the_ntsc_standard_streams_640x480_yuyv_at_29_97_fps() -> None:
     ntsc = 30000 / 1001
     with stereorig.open(SVIDEO, standard="NTSC", width=640, height=480, fps=30, format="YUYV", buffers=8) as d:
@@ -363,15 +381,14 @@ def test_svideo_input_with_the_ntsc_standard_streams_640x480_yuyv_at_29_97_fps()
             d.read(2.0)
         frames = [d.read(2.0).color for _ in range(61)]
         stats = d.stats
-    rate, steps, period = kernel_rate(frames)
-    skipped = int((steps - 1).sum())
-    print(f"\nvivid S-Video NTSC 640x480 YUYV: {rate:.3f} fps from kernel timestamps, "
-          f"sequence numbers skipped by the driver: {skipped}")
+    rate, _, _ = kernel_rate(frames)
     # Generating interlaced 640x480 frames is the emulated CPU's heaviest vivid load: the driver skips sequence
     # numbers when its thread is late (up to a fifth under a busy host). stereorig drops none, and every gap
     # is one the kernel timestamps show too.
     assert stats.dropped == 0
-    assert np.all(steps >= 1) and skipped <= 12, f"sequence {[f.index for f in frames]}"
+    steps, period = check_driver_sequence(frames, max_skipped=12)
+    print(f"\nvivid S-Video NTSC 640x480 YUYV: {rate:.3f} fps from kernel timestamps, "
+          f"sequence numbers skipped by the driver: {int((steps - 1).sum())}")
     # The emulated CPU makes vivid's frame timing jitter by a few ms (its thread wakes late): most periods lie
     # near 1001/30000 s, and the rate over the run is NTSC's.
     per_frame = period / steps
@@ -422,11 +439,10 @@ def test_rig_pairs_the_two_cameras_by_kernel_timestamp_and_reports_the_skew() ->
         assert p.left.data.shape == p.right.data.shape == (360, 640, 3)
     # Each camera's frames come in order, each at most once, and a pair never reuses a frame.
     for side in ("left", "right"):
-        index = np.array([getattr(p, side).index for p in pairs])
-        assert np.all(np.diff(index) >= 1), (side, index.tolist())
+        check_driver_sequence([getattr(p, side) for p in pairs], max_skipped=len(pairs))
     # Under the emulated CPU each vivid instance's frame timing jitters by up to a period on its own, so the
     # skew wanders across the tolerance and many frames find no partner (counted, not paired).
-    assert np.all(np.diff([p.left.timestamp for p in pairs]) > 0)
+    assert np.all(np.diff([p.left.timestamp for p in pairs]) >= 0)
     assert stats.dropped == 0 and stats.frame_sets >= 48
 
 
