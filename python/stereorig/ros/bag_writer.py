@@ -1,0 +1,56 @@
+"""Frame sets into a ROS 1 bag (``stereorig record URI --bag FILE``), with the camera node's topics and stamps.
+
+Topics are the node's (:mod:`stereorig.ros.device_topics`) under ``namespace`` (default ``/camera``, as
+openni2_launch), each message's bag time is its header stamp (``rosbag play`` then replays the device's pacing).
+The stamps use the wall clock as ROS time, as a node without simulated time would.
+"""
+from __future__ import annotations
+
+import importlib
+import sys
+import time
+from typing import Any
+
+from stereorig.ros.device_source import DeviceSource
+from stereorig.ros.device_topics import stamp_of
+
+ROS_PYTHON = "/usr/lib/python3/dist-packages"  # Debian's ROS 1 Python
+
+
+def import_rosbag() -> Any:
+    """rosbag, from Debian's dist-packages if the environment lacks it. The folder goes *after* the venv's own
+    packages, so that the venv's NumPy stays the one imported. ImportError (with the way out) if ROS is absent."""
+    try:
+        return importlib.import_module("rosbag")
+    except ImportError:
+        if ROS_PYTHON not in sys.path:
+            sys.path.append(ROS_PYTHON)
+    try:
+        return importlib.import_module("rosbag")
+    except ImportError as error:
+        raise ImportError(f"--bag needs ROS 1's rosbag (Debian: apt install python3-rosbag): {error}") from error
+
+
+class BagWriter:
+    """Writes the frame sets of a DeviceSource to ``path`` (replaced if it exists)."""
+
+    def __init__(self, path: str, source: DeviceSource, namespace: str = "/camera") -> None:
+        if not isinstance(namespace, str):
+            raise TypeError(f"namespace: expected a str, got {type(namespace).__name__}")
+        rosbag = import_rosbag()
+        self._source = source
+        self._prefix = "/" + namespace.strip("/") if namespace.strip("/") else ""
+        self._bag = rosbag.Bag(path, "w")
+        self.messages = 0
+
+    def write(self, frames: Any) -> None:
+        ros_minus_host = time.time() - time.monotonic()
+        for topic, msg, stamp_ns in self._source.messages.build(frames, ros_minus_host):
+            self._bag.write(f"{self._prefix}/{topic}", msg, t=stamp_of(stamp_ns))
+            self.messages += 1
+
+    def close(self) -> None:
+        self._bag.close()
+
+
+__all__ = ["BagWriter", "import_rosbag"]
