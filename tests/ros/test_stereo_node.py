@@ -45,10 +45,34 @@ def cameras(width: int, height: int) -> tuple[stereorig.CameraModel, stereorig.C
 
 
 def decode(msg: Image) -> npt.NDArray[Any]:
-    """Independent of stereorig.ros: bytes -> array by hand (mono8, 32FC1)."""
-    dtype = {"mono8": np.uint8, "32FC1": np.float32}[msg.encoding]
+    """Independent of stereorig.ros: bytes -> array by hand (mono8, mono16, 32FC1)."""
+    dtype = {"mono8": np.uint8, "mono16": np.uint16, "32FC1": np.float32}[msg.encoding]
     rows = np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.step)
     return rows[:, : msg.width * np.dtype(dtype).itemsize].copy().view(dtype)
+
+
+def grey(rgb: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
+    """OpenCV's integer RGB -> grey (what the node matches for an rgb8 frame), computed here by hand."""
+    wide = rgb.astype(np.uint32)
+    return ((wide[..., 0] * 4899 + wide[..., 1] * 9617 + wide[..., 2] * 1868 + (1 << 13)) >> 14).astype(np.uint8)
+
+
+def mono16_of(rgb: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint16]:
+    """The grey picture as a 12-bit sensor's mono16 frame: g * 4095 / 255 (g * 16 + g / 16, rounded down).
+    Strictly increasing in g, so its census is the 8-bit grey's, and shifted by its 4 bits beyond 8 it is g."""
+    g = grey(rgb).astype(np.uint16)
+    return (g << 4) | (g >> 4)
+
+
+def bayer_rggb_of(rgb: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
+    """The RGGB mosaic a Bayer sensor would record of the scene: R G / G B in every 2x2 block."""
+    mosaic = rgb[..., 1].copy()
+    mosaic[0::2, 0::2] = rgb[0::2, 0::2, 0]
+    mosaic[1::2, 1::2] = rgb[1::2, 1::2, 2]
+    return mosaic
+
+
+ENCODE = {"rgb8": lambda rgb: rgb, "mono16": mono16_of, "bayer_rggb8": bayer_rggb_of}
 
 
 class Rig:
@@ -67,9 +91,9 @@ class Rig:
         self.next_stamp = 2000
 
     def send(self, left: npt.NDArray[Any], right: npt.NDArray[Any], timeout: float = RECEIVE_TIMEOUT,
-             right_delay_ns: int = 0, keys: Optional[list[str]] = None) -> Any:
-        """Publishes a pair (the right one stamped ``right_delay_ns`` later) and waits for the outputs of the
-        left stamp on every topic (or those of ``keys``)."""
+             right_delay_ns: int = 0, keys: Optional[list[str]] = None, encoding: str = "rgb8") -> Any:
+        """Publishes an RGB pair (as ``encoding``, see ENCODE; the right one stamped ``right_delay_ns`` later)
+        and waits for the outputs of the left stamp on every topic (or those of ``keys``)."""
         self.next_stamp += 1
         stamp = rospy.Time(self.next_stamp, 250000000)
         left_camera, right_camera = cameras(left.shape[1], left.shape[0])
@@ -79,7 +103,8 @@ class Rig:
             info = camera_model_to_camera_info(camera, frame_id="stereo_left_optical",
                                                stamp=stamp + rospy.Duration(0, delay))
             self.publishers[f"{side}/camera_info"].publish(info)
-            self.publishers[f"{side}/image_raw"].publish(numpy_to_image(image, "rgb8", header=info.header))
+            self.publishers[f"{side}/image_raw"].publish(numpy_to_image(ENCODE[encoding](image), encoding,
+                                                                        header=info.header))
         self.collector.wait([stamp], timeout, None if keys is None else [self.topics[k] for k in keys])
         return stamp
 
@@ -228,3 +253,51 @@ def test_approximate_sync_pairs_close_stamps(rig: Rig) -> None:
     assert all(stamp not in rig.collector.messages[rig.topics[k]] for k in ("ours", "nofill", "theirs"))
     exact = rig.send(left, right)
     assert np.array_equal(decode(rig.get("ours", exact).image), decode(msg.image))
+
+
+def test_mono16_is_matched_at_full_depth_like_its_8_bit_grey(rig: Rig) -> None:
+    left, right = (stereorig.imread(DATA / "teddy" / f"{side}.png") for side in ("left", "right"))
+    truth = stereorig.imread(DATA / "teddy" / "disp2.pgm").astype(np.float64) / 4.0
+    keys = ["ours", "left_rect", "points"]
+    eight = rig.send(left, right, keys=keys)
+    sixteen = rig.send(left, right, keys=keys, encoding="mono16")
+    # The census of the 16-bit frames is the 8-bit grey's, and the edge-aware penalty sees the same grey after
+    # the matcher's used-bits shift: the disparity of the rgb8 frames (matched as their grey) exactly.
+    ours = rig.get("ours", sixteen)
+    assert np.array_equal(decode(ours.image), decode(rig.get("ours", eight).image))
+    bad, density = bad_and_density(ours, truth)
+    assert bad < 0.2 and density > 0.9
+    # image_rect stays 16-bit (image_proc passes mono16 through); points2's grey is its used 8 bits.
+    rect = rig.get("left_rect", sixteen)
+    assert rect.encoding == "mono16" and np.array_equal(decode(rect), mono16_of(left))
+    rgb = cloud(rig.get("points", sixteen))[..., 3].copy().view(np.uint32)
+    g = grey(left).astype(np.uint32)
+    assert np.array_equal(rgb, (g << 16) | (g << 8) | g)
+
+
+def test_bayer_frames_are_demosaiced_for_matching_and_colour(rig: Rig) -> None:
+    left, right = (stereorig.imread(DATA / "teddy" / f"{side}.png") for side in ("left", "right"))
+    truth = stereorig.imread(DATA / "teddy" / "disp2.pgm").astype(np.float64) / 4.0
+    eight = rig.send(left, right, keys=["ours"])
+    bayer = rig.send(left, right, keys=["ours", "theirs", "left_rect", "points"], encoding="bayer_rggb8")
+    bad, density = bad_and_density(rig.get("ours", bayer), truth)
+    bad_rgb, density_rgb = bad_and_density(rig.get("ours", eight), truth)
+    bad_theirs, _ = bad_and_density(rig.get("theirs", bayer), truth)
+    print(f"\nteddy bayer_rggb8: bad-2.0 {bad:.3f} density {density:.3f}; rgb8 {bad_rgb:.3f} {density_rgb:.3f}; "
+          f"stereo_image_proc on the Bayer frames {bad_theirs:.3f}")
+    # A mosaic of this small (450 px) picture loses detail (3 points of bad-2.0 here): close to the full-colour
+    # frames, still good outright and better than stereo_image_proc on the same Bayer frames.
+    assert bad < bad_rgb + 0.05 and density > density_rgb - 0.02 and bad < 0.15 and bad < bad_theirs
+    # Matched on grey (mono8 image_rect), coloured with the demosaiced RGB: close to the scene's own colours.
+    rect = rig.get("left_rect", bayer)
+    assert rect.encoding == "mono8"
+    grey_error = np.abs(decode(rect).astype(int) - grey(left))
+    rgb = cloud(rig.get("points", bayer))[..., 3].copy().view(np.uint32)
+    colour = np.stack([(rgb >> 16) & 255, (rgb >> 8) & 255, rgb & 255], axis=2).astype(int)
+    colour_error = np.abs(colour - left)
+    print(f"demosaic error: grey {grey_error.mean():.2f}, colour {colour_error.mean():.2f} levels")
+    assert 0 < grey_error.mean() < 4 and colour_error.mean() < 6
+    # The mosaic's own sites keep what the sensor recorded there (red on R sites, blue on B sites); OpenCV
+    # replicates the outermost ring of sites from its neighbours, hence the border is left out.
+    assert np.array_equal(colour[2:-2:2, 2:-2:2, 0], left[2:-2:2, 2:-2:2, 0])
+    assert np.array_equal(colour[3:-2:2, 3:-2:2, 2], left[3:-2:2, 3:-2:2, 2])

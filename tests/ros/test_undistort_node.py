@@ -182,9 +182,32 @@ def test_new_camera_info_rebuilds_maps(rig: Rig, chessboards: list[npt.NDArray[n
 
 def test_unsupported_frame_is_dropped_and_the_node_goes_on(rig: Rig, chessboards: list[npt.NDArray[np.uint8]],
                                                          camera: stereorig.CameraModel) -> None:
-    # image_proc debayers a Bayer frame; our node does not support Bayer yet and must drop it, not die.
-    (bayer,) = rig.send([chessboards[0]], "bayer_rggb8", camera,
-                        topics=[f"{THEIRS}/image_rect_color", f"{THEIRS}/image_rect"])
+    # A YUYV (yuv422) frame: not an encoding the node rectifies, so it must drop it, not die.
+    rig.next_stamp += 1
+    bad = rospy.Time(rig.next_stamp, 0)
+    info = camera_model_to_camera_info(camera, frame_id="cam_optical", stamp=bad)
+    msg = numpy_to_image(np.zeros((camera.height, 2 * camera.width), np.uint8), "mono8", header=info.header)
+    msg.encoding, msg.width = "yuv422", camera.width  # the step stays two bytes per pixel, as YUYV's
+    rig.info_pub.publish(info)
+    rig.image_pub.publish(msg)
+    time.sleep(0.15)
+    # Frames are handled in order: once the next one is out, the bad one has been dealt with.
     (mono,) = rig.send([chessboards[1]], "mono8", camera)
-    assert all(bayer not in rig.collector.messages[f"{OURS}/{t}"] for t in ("image_rect", "image_rect_gray"))
+    assert all(bad not in rig.collector.messages[f"{OURS}/{t}"] for t in ("image_rect", "image_rect_gray"))
     assert_close(decode(rig.ours("image_rect", mono)), decode(rig.theirs("image_rect_color", mono)))
+
+
+def test_bayer_is_demosaiced_as_image_proc_does(rig: Rig, chessboards: list[npt.NDArray[np.uint8]],
+                                                camera: stereorig.CameraModel) -> None:
+    # An RGGB mosaic of three different boards as the R, G and B sites: a wrong pattern or channel order shows.
+    mosaic = chessboards[1].copy()
+    mosaic[0::2, 0::2] = chessboards[0][0::2, 0::2]
+    mosaic[1::2, 1::2] = chessboards[2][1::2, 1::2]
+    (stamp,) = rig.send([mosaic], "bayer_rggb8", camera)
+    rect, gray = rig.ours("image_rect", stamp), rig.ours("image_rect_gray", stamp)
+    # image_proc's debayer step makes Bayer frames bgr8 (bilinear), and its grey output mono8.
+    assert rect.encoding == "bgr8" and gray.encoding == "mono8" and rect.header.stamp == stamp
+    assert_close(decode(rect), decode(rig.theirs("image_rect_color", stamp)))
+    # image_proc turns the mosaic into grey in one step (COLOR_BayerRG2GRAY), we demosaic and then weight the
+    # channels: two roundings instead of one, so up to 2 levels apart.
+    assert_close(decode(gray), decode(rig.theirs("image_rect", stamp)), level=2)

@@ -1,5 +1,8 @@
 """``stereorig calibrate --size 9x6 --square 0.025 IMAGE... -o camera.yaml``: calibrate one camera.
 
+``stereorig calibrate ... --bag FILE --topic T -o camera.yaml``: the same from a ROS 1 bag's image topic, its
+frames thinned to distinct views of the board (see stereorig.cli.bag_input).
+
 Detects the board in every IMAGE (in parallel; images without a board are listed and skipped), calibrates with
 Zhang's start and Levenberg-Marquardt, prints a summary (RMS, worst views flagged, standard deviations,
 coverage), writes the camera file (--format ros | opencv | kalibr), and optionally a JSON report and PNG plots.
@@ -17,6 +20,7 @@ import numpy as np
 import stereorig
 from stereorig.recordings import expand_images
 from stereorig.calibration import CameraCalibration, parse_robust
+from stereorig.cli.bag_input import add_bag_arguments, mono_views
 from stereorig.cli.errors import CliError, Parser, require_file
 from stereorig.cli.progress import Progress
 
@@ -61,10 +65,11 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p = commands.add_parser(
         "calibrate", help="calibrate a camera from chessboard or ChArUco images",
         description="Detects the board in every IMAGE, calibrates, prints a summary and writes the camera file.")
-    p.add_argument("images", nargs="+", metavar="IMAGE",
+    p.add_argument("images", nargs="*", metavar="IMAGE",
                    help="pictures of the board, or recording folders (stereorig record) whose colour frames are used")
     p.add_argument("--every", type=int, default=1, metavar="N",
-                   help="from recordings, use every N-th frame (default 1: all)")
+                   help="from recordings or a bag, use every N-th frame (default 1: all)")
+    add_bag_arguments(p, stereo=False)
     p.add_argument("--size", "-s", type=board_size, required=True, metavar="COLSxROWS",
                    help="chessboard: inner corners (9x6); charuco: squares (5x7)")
     p.add_argument("--square", "-q", type=positive, required=True, metavar="M", help="square side in metres")
@@ -105,8 +110,20 @@ def run(args: argparse.Namespace) -> int:
     """Calibrates from ``args.images`` and writes the outputs; prints the summary on stdout."""
     if args.every < 1:
         raise CliError("--every: expected a positive integer", 2)
-    images = [require_file(p) for p in expand_images(args.images, args.every)]
     target = make_target(args)
+    images: List[Any]
+    if args.bag:
+        if args.images:
+            raise CliError("--bag replaces IMAGE...: give one or the other", 2)
+        views = mono_views(args, target)
+        images, labels = views.images[0], views.labels[0]
+    elif args.topic:
+        raise CliError("--topic: only with --bag FILE", 2)
+    elif not args.images:
+        raise CliError("give IMAGE... (or --bag FILE --topic T)", 2)
+    else:
+        images = [require_file(p) for p in expand_images(args.images, args.every)]
+        labels = images
     options: Dict[str, Any] = dict(
         fix_principal_point=args.fix_principal_point, fix_aspect_ratio=args.fix_aspect_ratio,
         zero_tangent_dist=args.zero_tangent_dist, num_radial=args.radial, fixed=args.fix, robust=args.robust,
@@ -118,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
                 bar.step(f"detecting {os.path.basename(name)}")
         result = stereorig.calibrate(images, target, model, threads=args.threads, progress=progress, **options)
         bar.clear()
+    name_views(result, labels)
     camera = result.camera
     camera.name = args.name
     fmt = args.format or ("opencv" if args.out.lower().endswith((".xml", ".json")) else "ros")
@@ -138,6 +156,13 @@ def run(args: argparse.Namespace) -> int:
             raise CliError(str(e)) from None
         print(f"wrote {len(written)} plots to {args.plots}")
     return 0
+
+
+def name_views(result: CameraCalibration, labels: List[str]) -> None:
+    """Gives the views of in-memory images (named "image i" by stereorig.calibrate) their labels."""
+    names = {f"image {i}": label for i, label in enumerate(labels)}
+    result.view_names = [names.get(n, n) for n in result.view_names]
+    result.skipped = [(names.get(n, n), reason) for n, reason in result.skipped]
 
 
 def coverage_scores(result: CameraCalibration) -> Optional[Dict[str, float]]:

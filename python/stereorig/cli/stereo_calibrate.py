@@ -1,5 +1,9 @@
 """``stereorig stereo-calibrate --size 9x6 --square 0.025 --left L... --right R... -o DIR``: calibrate a stereo rig.
 
+``stereorig stereo-calibrate ... --bag FILE --left-topic L --right-topic R -o DIR``: the same from a ROS 1 bag,
+left and right frames paired by header stamp within --max-skew (median and max skew printed) and thinned to
+distinct views of the board (see stereorig.cli.bag_input).
+
 Writes DIR/left.yaml and DIR/right.yaml (ROS camera_info with the rectification R and projection P; the right P
 holds Tx = -fx' B), DIR/stereo.yml (OpenCV FileStorage: M1 D1 M2 D2 R T R1 R2 P1 P2 Q) and DIR/report.json (rms,
 per_pair_rms, baseline_m, baseline_std_m, rectified_vertical_error_px {rms, max}, dropped pairs).
@@ -9,15 +13,16 @@ from __future__ import annotations
 import argparse
 import json
 import os
-from typing import Any, Dict
+from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
 import stereorig
 from stereorig.recordings import recording_images
 from stereorig.cli.calibrate import MODELS, board_size, positive
+from stereorig.cli.bag_input import add_bag_arguments, stereo_views
 from stereorig.cli.errors import CliError, Parser, require_file
-from stereorig.stereo_calibration import StereoCalibration
+from stereorig.stereo_calibration import StereoCalibration, _pair_name
 
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
@@ -30,7 +35,8 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p.add_argument("--recording", metavar="DIR",
                    help="instead of --left/--right: a stereo:// rig recording (stereorig record), its color and "
                         "color_1 frames")
-    p.add_argument("--every", type=int, default=1, metavar="N", help="with --recording, every N-th pair")
+    p.add_argument("--every", type=int, default=1, metavar="N", help="with --recording or --bag, every N-th pair")
+    add_bag_arguments(p, stereo=True)
     p.add_argument("--size", "-s", type=board_size, required=True, metavar="COLSxROWS", help="inner corners (9x6)")
     p.add_argument("--square", "-q", type=positive, required=True, metavar="M", help="square side in metres")
     p.add_argument("--model", "-m", choices=MODELS, default="plumb_bob")
@@ -41,8 +47,10 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p.set_defaults(func=run)
 
 
-def rectified_vertical_error(result: StereoCalibration, rect: stereorig.Rectification) -> Dict[str, float]:
-    """Vertical disparity of the calibration corners after rectification (rows should align)."""
+def rectified_vertical_error(result: StereoCalibration, rect: stereorig.Rectification,
+                             pair_views: Dict[str, Tuple[str, str]]) -> Dict[str, float]:
+    """Vertical disparity of the calibration corners after rectification (rows should align); ``pair_views``:
+    pair name -> (left view name, right view name)."""
     lc, rc = result.left_calibration, result.right_calibration
     if lc is None or rc is None:
         return {"rms": float("nan"), "max": float("nan")}
@@ -50,9 +58,8 @@ def rectified_vertical_error(result: StereoCalibration, rect: stereorig.Rectific
     rmap = dict(zip(rc.view_names, rc.image_points))
     dy = []
     for name in result.pair_names:
-        a, b = name.split("|")
-        lp = next(v for k, v in lmap.items() if os.path.basename(k) == a)
-        rp = next(v for k, v in rmap.items() if os.path.basename(k) == b)
+        a, b = pair_views[name]
+        lp, rp = lmap[a], rmap[b]
         if len(lp) != len(rp):
             continue
         yl = result.left.undistort_points(lp, rect.R1, rect.P1)[:, 1]
@@ -62,25 +69,57 @@ def rectified_vertical_error(result: StereoCalibration, rect: stereorig.Rectific
     return {"rms": float(np.sqrt(np.mean(d**2))), "max": float(np.max(np.abs(d)))}
 
 
+def name_views(result: StereoCalibration, left: Sequence[str], right: Sequence[str]) -> Dict[str, Tuple[str, str]]:
+    """Gives the views and pairs of in-memory images (stereorig.calibrate_stereo names them "image i" and
+    "pair i") the labels ``left[i]``, ``right[i]`` and "left|right"; returns pair name -> (left, right) view."""
+    lc, rc = result.left_calibration, result.right_calibration
+    for calibration, labels in ((lc, left), (rc, right)):
+        if calibration is not None:
+            names = {f"image {i}": label for i, label in enumerate(labels)}
+            calibration.view_names = [names.get(n, n) for n in calibration.view_names]
+            calibration.skipped = [(names.get(n, n), reason) for n, reason in calibration.skipped]
+    pairs = {f"pair {i}": f"{a}|{b}" for i, (a, b) in enumerate(zip(left, right))}
+    result.pair_names = [pairs.get(n, n) for n in result.pair_names]
+    result.dropped = [(pairs.get(n, n), reason) for n, reason in result.dropped]
+    return {f"{a}|{b}": (a, b) for a, b in zip(left, right)}
+
+
+def file_pairs(left: Sequence[str], right: Sequence[str]) -> Dict[str, Tuple[str, str]]:
+    """Pair name (stereorig.calibrate_stereo's "left basename|right basename") -> (left path, right path)."""
+    return {_pair_name(a, b, i): (a, b) for i, (a, b) in enumerate(zip(left, right))}
+
+
 def run(args: argparse.Namespace) -> int:
     """Calibrates, rectifies and writes the outputs; prints a summary."""
-    if args.recording:
+    if args.every < 1:
+        raise CliError("--every: expected a positive integer", 2)
+    cols, rows = args.size
+    target = stereorig.Chessboard(cols, rows, args.square)
+    left: List[Any]
+    right: List[Any]
+    if args.bag:
+        if args.left or args.right or args.recording:
+            raise CliError("--bag replaces --left/--right and --recording: give one of them", 2)
+        views = stereo_views(args, target)
+        left, right = views.images
+        left_labels, right_labels = views.labels
+    elif args.left_topic or args.right_topic:
+        raise CliError("--left-topic/--right-topic: only with --bag FILE", 2)
+    elif args.recording:
         if args.left or args.right:
             raise CliError("--recording replaces --left/--right: give one or the other", 2)
-        if args.every < 1:
-            raise CliError("--every: expected a positive integer", 2)
         args.left = recording_images(args.recording, "color", 0, args.every)
         args.right = recording_images(args.recording, "color", 1, args.every)
     elif not args.left or not args.right:
-        raise CliError("give --left and --right images, or --recording DIR", 2)
-    left = [require_file(p) for p in args.left]
-    right = [require_file(p) for p in args.right]
-    if len(left) != len(right):
-        raise CliError(f"--right: expected one image per --left image ({len(left)}), got {len(right)}")
+        raise CliError("give --left and --right images, --recording DIR or --bag FILE", 2)
+    if not args.bag:
+        left = [require_file(p) for p in args.left]
+        right = [require_file(p) for p in args.right]
+        if len(left) != len(right):
+            raise CliError(f"--right: expected one image per --left image ({len(left)}), got {len(right)}")
     model = "equidistant" if args.model == "fisheye" else args.model
-    cols, rows = args.size
-    result = stereorig.calibrate_stereo(left, right, stereorig.Chessboard(cols, rows, args.square), model,
-                                        fix_intrinsics=args.fix_intrinsics)
+    result = stereorig.calibrate_stereo(left, right, target, model, fix_intrinsics=args.fix_intrinsics)
+    pair_views = name_views(result, left_labels, right_labels) if args.bag else file_pairs(left, right)
     rect = stereorig.stereo_rectify(result.left, result.right, result.R, result.T, alpha=args.alpha)
     os.makedirs(args.out, exist_ok=True)
     left_cam, right_cam = rect.left_camera, rect.right_camera
@@ -89,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     stereorig.save_camera(right_cam, os.path.join(args.out, "right.yaml"), "ros")
     stereorig.save_calibration(rect.calibration(), os.path.join(args.out, "stereo.yml"), "opencv")
     report: Dict[str, Any] = result.report()
-    report["rectified_vertical_error_px"] = rectified_vertical_error(result, rect)
+    report["rectified_vertical_error_px"] = rectified_vertical_error(result, rect, pair_views)
     with open(os.path.join(args.out, "report.json"), "w", encoding="utf-8") as f:
         json.dump(report, f, indent=2)
     print(f"{len(result.pair_names)} pairs, stereo RMS {result.rms:.4f} px (left {result.rms_left:.4f}, "

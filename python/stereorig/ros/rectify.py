@@ -13,26 +13,14 @@ import numpy.typing as npt
 
 from stereorig import CameraModel, Undistorter
 from stereorig.ros.conversions import camera_info_fields, camera_info_to_camera_model
+from stereorig.ros.debayer import GRAY_SOURCES, to_gray
 
-# Encodings whose image_rect_gray the node can form as image_proc does (its debayer step): mono images pass
-# through, colour ones are converted to mono8. Depth-like ones (16UC1, 32FC1) are rectified only.
-GRAY_SOURCES = ("mono8", "mono16", "rgb8", "bgr8")
+__all__ = ["GRAY_SOURCES", "RECTIFIABLE", "CameraInfoRectifier", "to_gray"]
+
+# Encodings whose image_rect_gray the node can form as image_proc does (its debayer step, see
+# stereorig.ros.debayer): mono images pass through, colour and Bayer ones become mono8. Depth-like ones
+# (16UC1, 32FC1) are rectified only.
 RECTIFIABLE = GRAY_SOURCES + ("16UC1", "32FC1")
-
-
-def to_gray(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[Any]:
-    """Grey of an image as cv::cvtColor(..., COLOR_RGB2GRAY / COLOR_BGR2GRAY): 14-bit fixed-point weights
-    0.299 R + 0.587 G + 0.114 B, rounded; mono images unchanged."""
-    if encoding in ("mono8", "mono16"):
-        return image
-    if image.ndim != 3 or image.shape[2] != 3:
-        raise ValueError(f"image: {encoding} expects an (H, W, 3) array, got shape {image.shape}")
-    if encoding not in ("rgb8", "bgr8"):
-        raise ValueError(f"encoding: expected one of {GRAY_SOURCES}, got {encoding!r}")
-    red, blue = (0, 2) if encoding == "rgb8" else (2, 0)
-    channels = image.astype(np.uint32)
-    grey: npt.NDArray[np.uint32] = (channels[..., red] * 4899 + channels[..., 1] * 9617 + channels[..., blue] * 1868 + (1 << 13)) >> 14
-    return grey.astype(np.uint8)
 
 
 class CameraInfoRectifier:

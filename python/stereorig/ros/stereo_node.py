@@ -9,7 +9,12 @@ approximate, slop 0.1 s), and publishes with the left input's header (the right 
   ``points2``    sensor_msgs/PointCloud2, organized, x y z rgb, NaN where no disparity, left optical frame
 Each output is computed only while it has subscribers. Matcher parameters are private parameters with
 stereorig.StereoSGM's defaults (``~min_disparity``, ``~num_disparities``, ``~paths``, ``~p1``, ``~p2``, ...).
-Input encodings: mono8, rgb8, bgr8 (8-bit, as the matcher takes); Bayer frames are dropped with an error.
+Input encodings (both sides must share one): mono8, rgb8, bgr8, bayer_rggb8/bggr8/gbrg8/grbg8, mono16 and 16UC1.
+As stereo_image_proc, Bayer frames are demosaiced (OpenCV's bilinear) to grey for matching and to colour for
+points2. 16-bit frames (mono16, 16UC1) are matched at full depth: StereoSGM takes uint16 itself (census on the
+16-bit values; its edge-aware penalty looks at the pair shifted right by the bits it uses beyond 8);
+``image_rect`` is then mono16 as image_proc passes mono16 through, and points2's grey colour is the rectified
+left image shifted by those same used bits (stereorig.ros.debayer.to_8bit).
 """
 from __future__ import annotations
 
@@ -26,11 +31,12 @@ from stereo_msgs.msg import DisparityImage  # type: ignore[import-not-found,impo
 
 from stereorig import StereoSGM
 from stereorig.ros.conversions import image_to_numpy, numpy_to_image
-from stereorig.ros.rectify import CameraInfoRectifier, to_gray
+from stereorig.ros.debayer import BAYER, MONO16, to_8bit, to_colour, to_gray, used_bits_shift
+from stereorig.ros.rectify import CameraInfoRectifier
 from stereorig.ros.stereo import (disparity_to_ros, point_cloud_fields, reprojection_matrix, stereo_geometry,
                                   valid_window)
 
-EIGHT_BIT = ("mono8", "rgb8", "bgr8")
+INPUT_ENCODINGS = ("mono8", "rgb8", "bgr8") + BAYER + MONO16
 # Private parameter -> StereoSGM keyword; absent parameters keep the matcher's own defaults.
 MATCHER_PARAMETERS = ("min_disparity", "num_disparities", "paths", "p1", "p2", "p2_gradient", "intensity_weight",
                       "intensity_truncation", "uniqueness", "lr_check", "subpixel", "speckle_size",
@@ -46,9 +52,21 @@ def matcher_from_parameters() -> StereoSGM:
     return StereoSGM(**kwargs)
 
 
-def _rgb(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[np.uint8]:
-    """The rectified left image as points2's colour: RGB, or grey for mono8."""
-    return image[..., ::-1] if encoding == "bgr8" else image
+def _grey_for_matching(raw: npt.NDArray[Any], encoding: str) -> npt.NDArray[Any]:
+    """mono8 of an 8-bit frame (demosaiced if Bayer); a 16-bit one as it is (the matcher takes uint16)."""
+    return raw if encoding in MONO16 else to_gray(raw, encoding)
+
+
+def _colour(rectify: Any, raw: npt.NDArray[Any], rect_gray: npt.NDArray[Any], encoding: str
+            ) -> npt.NDArray[np.uint8]:
+    """points2's colour: the rectified left image as RGB, or grey for mono frames (16-bit ones reduced to 8)."""
+    if encoding in MONO16:
+        return to_8bit(rect_gray, used_bits_shift(rect_gray))
+    if encoding == "mono8":
+        return rect_gray
+    # Demosaic before rectifying: remapping a mosaic would blend neighbouring colours into each other.
+    colour: npt.NDArray[np.uint8] = rectify(np.ascontiguousarray(to_colour(raw, encoding)))
+    return colour
 
 
 class Side:
@@ -64,14 +82,17 @@ class Side:
                             message_filters.Subscriber(f"{name}/camera_info", CameraInfo, queue_size=queue_size)]
 
     def rectified_gray(self, image_msg: Image, info_msg: CameraInfo) -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
-        """(raw, rectified grey) of a frame; publishes the grey one if anyone listens."""
-        if image_msg.encoding not in EIGHT_BIT:
-            raise ValueError(f"{self.name}/image_raw.encoding: expected one of {EIGHT_BIT}, got {image_msg.encoding!r}")
+        """(raw, rectified grey: mono8, or uint16 for 16-bit input) of a frame; publishes the grey one if anyone
+        listens."""
+        if image_msg.encoding not in INPUT_ENCODINGS:
+            raise ValueError(f"{self.name}/image_raw.encoding: expected one of {INPUT_ENCODINGS}, "
+                             f"got {image_msg.encoding!r}")
         self.rectifier.update(info_msg)
         raw = image_to_numpy(image_msg)
-        gray = self.rectifier.rectify(to_gray(raw, image_msg.encoding))
+        gray = self.rectifier.rectify(_grey_for_matching(raw, image_msg.encoding))
         if self.publisher.get_num_connections() > 0:
-            self.publisher.publish(numpy_to_image(gray, "mono8", header=image_msg.header))
+            encoding = "mono16" if gray.dtype == np.uint16 else "mono8"
+            self.publisher.publish(numpy_to_image(gray, encoding, header=image_msg.header))
         return raw, gray
 
 
@@ -104,13 +125,16 @@ class StereoNode:
         if gray_left.shape != gray_right.shape:
             raise ValueError(f"right/image_raw: size {gray_right.shape[::-1]} differs from the left's "
                              f"{gray_left.shape[::-1]}")
+        if gray_left.dtype != gray_right.dtype:  # the matcher compares intensities: one depth for both
+            raise ValueError(f"right/image_raw.encoding: {right_image.encoding!r} has another bit depth than the "
+                             f"left's {left_image.encoding!r}")
         f, baseline, cx_offset = stereo_geometry(left_info.P, right_info.P)
         disparity = self._matcher.compute(gray_left, gray_right)
         disparity -= np.float32(cx_offset)  # NaN stays NaN
         if want_disparity:
             self._pub_disparity.publish(self._disparity_msg(disparity, cx_offset, f, baseline, left_image.header))
         if want_points:
-            colour = _rgb(self._left.rectifier.rectify(raw_left), left_image.encoding)
+            colour = _colour(self._left.rectifier.rectify, raw_left, gray_left, left_image.encoding)
             self._pub_points.publish(self._points_msg(disparity, colour, left_info, right_info, left_image.header))
 
     def _disparity_msg(self, disparity: npt.NDArray[np.float32], cx_offset: float, f: float, baseline: float,

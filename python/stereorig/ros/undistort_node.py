@@ -2,13 +2,14 @@
 
 Subscribes ``image_raw`` and ``camera_info`` (exact-time synchronized) in the node's namespace and
 publishes, with the input's header:
-  ``image_rect``        the rectified image, same encoding as the input (image_proc's ``image_rect_color``)
-  ``image_rect_gray``   the rectified grey image (image_proc's ``image_rect``): mono8 for mono8/rgb8/bgr8,
+  ``image_rect``        the rectified image, same encoding as the input (image_proc's ``image_rect_color``);
+                        Bayer frames (bayer_rggb8, ...) are demosaiced first and published as bgr8, as
+                        image_proc's debayer step makes them
+  ``image_rect_gray``   the rectified grey image (image_proc's ``image_rect``): mono8 for mono8/rgb8/bgr8/bayer_*,
                         mono16 for mono16 as image_proc passes mono images through; not published for
                         16UC1/32FC1, which are rectified into ``image_rect`` only
   ``camera_info_rect``  the rectified camera: K = P[:3, :3], no distortion, R = I, the same P
-Each image is computed only while it has subscribers. Bayer input is not supported yet (image_proc debayers
-it first): such frames are dropped with an error.
+Each image is computed only while it has subscribers.
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from sensor_msgs.msg import CameraInfo, Image  # type: ignore[import-not-found,i
 
 from stereorig import CameraModel
 from stereorig.ros.conversions import camera_model_to_camera_info, image_to_numpy, numpy_to_image
+from stereorig.ros.debayer import BAYER, to_colour
 from stereorig.ros.rectify import GRAY_SOURCES, RECTIFIABLE, CameraInfoRectifier, to_gray
 
 
@@ -62,8 +64,12 @@ class UndistortNode:
         # so it is rectified once for both.
         rect = None
         if self._pub_rect.get_num_connections() > 0:
-            rect = self._rectifier.rectify(raw)
-            self._pub_rect.publish(numpy_to_image(rect, encoding, header=image_msg.header))
+            if encoding in BAYER:  # remapping the mosaic itself would blend neighbouring colours into each other
+                bgr = np.ascontiguousarray(to_colour(raw, encoding)[..., ::-1])
+                self._pub_rect.publish(numpy_to_image(self._rectifier.rectify(bgr), "bgr8", header=image_msg.header))
+            else:
+                rect = self._rectifier.rectify(raw)
+                self._pub_rect.publish(numpy_to_image(rect, encoding, header=image_msg.header))
         if encoding in GRAY_SOURCES and self._pub_gray.get_num_connections() > 0:
             mono = encoding in ("mono8", "mono16")
             gray = rect if mono and rect is not None else self._rectifier.rectify(to_gray(raw, encoding))
