@@ -17,6 +17,7 @@
 
 #include "stereorig/core/error.h"
 #include "stereorig/depth/point_cloud.h"
+#include "depth/registration_kernels.h"
 
 namespace stereorig {
 
@@ -36,6 +37,7 @@ struct DepthColorRegistration::Impl {
   mutable std::vector<float> zbuf;        // colour-size z-buffer (ColorToDepth)
   mutable std::vector<float> ru, rv, rz;  // one row of pass A (DepthToColor)
   mutable std::vector<std::int32_t> bounds;  // one row of footprints: x0 x1 y0 y1 planes of dw each
+  mutable std::vector<std::uint32_t> rest;   // samples for the general colour path (ColorToDepth)
 
   void Build();
   template <typename Model, typename Raw>
@@ -46,6 +48,8 @@ struct DepthColorRegistration::Impl {
   void RegisterAny(const DepthView& depth, float* out, std::size_t stride, bool keep_projections) const;
   template <int C>
   std::size_t SampleColors(const ColorView& color, std::uint8_t* out, std::uint8_t* valid) const;
+  template <int C>
+  std::size_t SampleOne(const ColorView& color, std::size_t i, std::uint8_t* out, std::uint8_t* valid) const;
 };
 
 void DepthColorRegistration::Impl::Build() {
@@ -116,7 +120,10 @@ inline std::int32_t CeilToInt(float a) {
 constexpr float kMaxHalfWidth = 8.0f;  // a sample closer than the baseline would otherwise cover the image
 }  // namespace
 
+// Cloned for AVX2 (chosen at load time on CPUs that have it): twice the lanes of the baseline's SSE2. Without
+// FMA, so both clones round alike and every CPU gives the same projections.
 template <typename Model, typename Raw>
+__attribute__((target_clones("avx2", "default")))
 void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, float* __restrict u,
                                               float* __restrict v, float* __restrict zc,
                                               std::int32_t* __restrict box) const {
@@ -208,6 +215,7 @@ void DepthColorRegistration::Impl::Register(const DepthView& depth, float* out, 
     }
     SplatRow(z, bounds.data(), out, stride);
   }
+  if (keep_projections) return;  // ColorToDepth's z-buffer: INF (nothing landed) fails its tests as NaN would
   for (int y = 0; y < ch; ++y) {
     float* o = out + static_cast<std::size_t>(y) * stride;
     for (int x = 0; x < cw; ++x) o[x] = o[x] == INFINITY ? NAN : o[x];
@@ -225,75 +233,70 @@ void DepthColorRegistration::Impl::RegisterAny(const DepthView& depth, float* ou
   });
 }
 
-// Colour of each depth sample from pu / pv / pz and the z-buffer of the last RegisterAny(keep_projections).
+// Colour of each depth sample from pu / pv / pz and the z-buffer of the last RegisterAny(keep_projections):
+// samples inside a surface in SIMD (registration_kernels.h), the others here.
 template <int C>
 std::size_t DepthColorRegistration::Impl::SampleColors(const ColorView& color, std::uint8_t* out,
                                                        std::uint8_t* valid) const {
   const std::size_t n = static_cast<std::size_t>(dw) * dh;
+  rest.resize(n + depth_kernels::kRestSlack);
+  std::size_t assigned = 0, in_rest = 0;
+  // The kernels address colour and z-buffer bytes with 32-bit offsets.
+  const std::size_t bytes = (static_cast<std::size_t>(ch) - 1) * color.stride + static_cast<std::size_t>(cw) * C;
+  if (bytes < (std::size_t{1} << 31) && static_cast<std::size_t>(cw) * ch < (std::size_t{1} << 29)) {
+    depth_kernels::SurfaceSamples s;
+    s.u = pu.data(), s.v = pv.data(), s.z = pz.data(), s.count = n;
+    s.zbuf = zbuf.data(), s.width = cw, s.height = ch, s.tolerance = static_cast<float>(opt.occlusion_tolerance);
+    s.color = color.data, s.stride = color.stride, s.channels = C;
+    in_rest = depth_kernels::SampleSurfaceColors(s, out, valid, rest.data(), &assigned);
+  } else {
+    std::fill_n(out, n * C, std::uint8_t{0});
+    if (valid) std::fill_n(valid, n, std::uint8_t{0});
+    for (std::size_t i = 0; i < n; ++i) {
+      if (pz[i] > 0.0f) rest[in_rest++] = static_cast<std::uint32_t>(i);
+    }
+  }
+  for (std::size_t k = 0; k < in_rest; ++k) assigned += SampleOne<C>(color, rest[k], out, valid);
+  return assigned;
+}
+
+// One sample by the general definition: at edges, occlusions and the image border (and the kernels' leftovers).
+template <int C>
+std::size_t DepthColorRegistration::Impl::SampleOne(const ColorView& color, std::size_t i, std::uint8_t* out,
+                                                    std::uint8_t* valid) const {
   const float tol = static_cast<float>(opt.occlusion_tolerance);
   const float* zb = zbuf.data();
-  std::size_t assigned = 0;
-  std::fill_n(out, n * C, std::uint8_t{0});
-  if (valid) std::fill_n(valid, n, std::uint8_t{0});
-  for (std::size_t i = 0; i < n; ++i) {
-    const float z = pz[i], u = pu[i], v = pv[i];
-    if (!(z > 0.0f)) continue;
-    const int x0 = FloorToInt(u), y0 = FloorToInt(v);
-    if (x0 < -1 || y0 < -1 || x0 >= cw || y0 >= ch) continue;
-    const float fu = u - x0, fv = v - y0, limit = tol * z;
-    // The 2 x 2 colour pixels around the projection: which of them show this sample's surface (z-buffer depth
-    // within the tolerance; NaN - nothing landed - never does). Pixels off the image count as not showing it.
-    bool same[4];
-    const bool interior = x0 >= 0 && y0 >= 0 && x0 + 1 < cw && y0 + 1 < ch;
-    const std::size_t at = interior ? static_cast<std::size_t>(y0) * cw + x0 : 0;
-    if (interior && std::abs(zb[at] - z) <= limit && std::abs(zb[at + 1] - z) <= limit &&
-        std::abs(zb[at + cw] - z) <= limit && std::abs(zb[at + cw + 1] - z) <= limit) {
-      // Inside a surface (most samples): all four neighbours show it. The same arithmetic, in the same order,
-      // as the general case below, without its per-neighbour tests (a third of the instructions per sample).
-      const float w0 = (1 - fu) * (1 - fv), w1 = fu * (1 - fv), w2 = (1 - fu) * fv, w3 = fu * fv;
-      const float inv = 1.0f / (w0 + w1 + w2 + w3);
-      const std::uint8_t* p0 = color.data + static_cast<std::size_t>(y0) * color.stride + static_cast<std::size_t>(x0) * C;
-      const std::uint8_t* p1 = p0 + color.stride;
-      std::uint8_t* o = out + i * C;
-      for (int c = 0; c < C; ++c) {
-        const float acc = w0 * p0[c] + w1 * p0[C + c] + w2 * p1[c] + w3 * p1[C + c];
-        o[c] = static_cast<std::uint8_t>(std::min(255.0f, acc * inv + 0.5f));
-      }
-      if (valid) valid[i] = 1;
-      ++assigned;
-      continue;
-    }
-    if (interior) {
-      same[0] = std::abs(zb[at] - z) <= limit;
-      same[1] = std::abs(zb[at + 1] - z) <= limit;
-      same[2] = std::abs(zb[at + cw] - z) <= limit;
-      same[3] = std::abs(zb[at + cw + 1] - z) <= limit;
-    } else {
-      for (int k = 0; k < 4; ++k) {
-        const int x = x0 + (k & 1), y = y0 + (k >> 1);
-        same[k] = x >= 0 && y >= 0 && x < cw && y < ch && std::abs(zb[static_cast<std::size_t>(y) * cw + x] - z) <= limit;
-      }
-    }
-    // Visible when the nearest colour pixel shows this surface; blend only the neighbours that show it too.
-    if (!same[(fu >= 0.5f ? 1 : 0) + (fv >= 0.5f ? 2 : 0)]) continue;
-    const float w[4] = {same[0] ? (1 - fu) * (1 - fv) : 0.0f, same[1] ? fu * (1 - fv) : 0.0f,
-                        same[2] ? (1 - fu) * fv : 0.0f, same[3] ? fu * fv : 0.0f};
-    const float wsum = w[0] + w[1] + w[2] + w[3];
-    if (!(wsum > 0.0f)) continue;
-    float acc[C] = {};
-    for (int k = 0; k < 4; ++k) {
-      if (!same[k]) continue;  // also keeps reads inside the image on its border
-      const std::uint8_t* px = color.data + static_cast<std::size_t>(y0 + (k >> 1)) * color.stride +
-                               static_cast<std::size_t>(x0 + (k & 1)) * C;
-      for (int ch_i = 0; ch_i < C; ++ch_i) acc[ch_i] += w[k] * px[ch_i];
-    }
-    std::uint8_t* o = out + i * C;
-    const float inv = 1.0f / wsum;
-    for (int ch_i = 0; ch_i < C; ++ch_i) o[ch_i] = static_cast<std::uint8_t>(std::min(255.0f, acc[ch_i] * inv + 0.5f));
-    if (valid) valid[i] = 1;
-    ++assigned;
+  const float z = pz[i], u = pu[i], v = pv[i];
+  if (!(z > 0.0f)) return 0;
+  const int x0 = FloorToInt(u), y0 = FloorToInt(v);
+  if (x0 < -1 || y0 < -1 || x0 >= cw || y0 >= ch) return 0;
+  const float fu = u - x0, fv = v - y0, limit = tol * z;
+  // The 2 x 2 colour pixels around the projection: which of them show this sample's surface (z-buffer depth
+  // within the tolerance; INF or NaN - nothing landed - never does). Pixels off the image count as not showing it.
+  bool same[4];
+  for (int k = 0; k < 4; ++k) {
+    const int x = x0 + (k & 1), y = y0 + (k >> 1);
+    same[k] = x >= 0 && y >= 0 && x < cw && y < ch && std::abs(zb[static_cast<std::size_t>(y) * cw + x] - z) <= limit;
   }
-  return assigned;
+  // Visible when the nearest colour pixel shows this surface; blend only the neighbours that show it too. Where
+  // all four do, this is the kernels' arithmetic exactly (0 + a == a, then the same sums in the same order).
+  if (!same[(fu >= 0.5f ? 1 : 0) + (fv >= 0.5f ? 2 : 0)]) return 0;
+  const float w[4] = {same[0] ? (1 - fu) * (1 - fv) : 0.0f, same[1] ? fu * (1 - fv) : 0.0f,
+                      same[2] ? (1 - fu) * fv : 0.0f, same[3] ? fu * fv : 0.0f};
+  const float wsum = w[0] + w[1] + w[2] + w[3];
+  if (!(wsum > 0.0f)) return 0;
+  float acc[C] = {};
+  for (int k = 0; k < 4; ++k) {
+    if (!same[k]) continue;  // also keeps reads inside the image on its border
+    const std::uint8_t* px = color.data + static_cast<std::size_t>(y0 + (k >> 1)) * color.stride +
+                             static_cast<std::size_t>(x0 + (k & 1)) * C;
+    for (int c = 0; c < C; ++c) acc[c] += w[k] * px[c];
+  }
+  std::uint8_t* o = out + i * C;
+  const float inv = 1.0f / wsum;
+  for (int c = 0; c < C; ++c) o[c] = static_cast<std::uint8_t>(std::min(255.0f, acc[c] * inv + 0.5f));
+  if (valid) valid[i] = 1;
+  return 1;
 }
 
 DepthColorRegistration::DepthColorRegistration(const CameraModel& depth_camera, const CameraModel& color_camera,

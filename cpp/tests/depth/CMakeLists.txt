@@ -5,3 +5,8 @@ stereorig_add_test(test_structured_light_decode)
 stereorig_add_test(test_point_cloud)
 stereorig_add_test(test_registration)
 stereorig_add_test(test_error_model)
+# The colour-to-depth SIMD kernels on every Highway target (hwy::SetSupportedTargetsForTest).
+stereorig_add_test(test_registration_kernels)
+target_include_directories(test_registration_kernels PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+find_package(HWY 1.0 CONFIG QUIET NAMES hwy HWY)
+target_link_libraries(test_registration_kernels PRIVATE hwy::hwy)

@@ -1,0 +1,43 @@
+#pragma once
+// The SIMD half of colour-to-depth registration (Highway, dispatched at run time): the bilinear colour of every
+// depth sample that lies inside a surface, i.e. whose four colour pixels around its projection are in the
+// image and all show the sample's surface (z-buffer depth within tolerance * Z). That is nearly every sample;
+// the rest (edges, occlusions, the image border, the vector tail) are listed for the scalar general path in
+// registration.cpp, which gives the same bytes for the samples it shares with this one.
+//
+// The arithmetic is the scalar definition, operation for operation in float (the file is compiled without
+// floating-point contraction, so no target fuses a multiply-add), so every CPU gives the same bytes:
+//   x0 = floor(u), y0 = floor(v), fu = u - x0, fv = v - y0,
+//   w = ((1-fu)(1-fv), fu(1-fv), (1-fu)fv, fu fv), inv = 1 / (((w0 + w1) + w2) + w3),
+//   out_c = trunc(min(255, (((w0 p00_c + w1 p01_c) + w2 p10_c) + w3 p11_c) * inv + 0.5)).
+#include <cstddef>
+#include <cstdint>
+
+namespace stereorig::depth_kernels {
+
+struct SurfaceSamples {
+  const float* u = nullptr;  // colour pixel of each depth sample
+  const float* v = nullptr;
+  const float* z = nullptr;  // its colour-frame Z; not > 0 (NaN): no sample
+  std::size_t count = 0;
+  const float* zbuf = nullptr;  // colour-size z-buffer, rows `width` floats apart (INF or NaN: nothing landed);
+                                // width * height < 2^29
+  int width = 0, height = 0;
+  float tolerance = 0.0f;            // a colour pixel shows the surface when |zbuf - Z| <= tolerance * Z
+  const std::uint8_t* color = nullptr;  // width x height, `channels` (1, 3 or 4) interleaved bytes per pixel
+  std::size_t stride = 0;               // bytes between colour rows; (height - 1) * stride + width * channels < 2^31
+  int channels = 3;
+};
+
+// Writes every byte of out (count * channels) and of valid (count; may be null): the colour and 1 for each
+// sample inside a surface, 0 for every other, and appends to `rest` the index of every other sample with Z > 0
+// (room for count + kRestSlack: vector stores run past the last index). Returns how many went to `rest`;
+// `*assigned` is the number of samples coloured here.
+constexpr std::size_t kRestSlack = 64;
+std::size_t SampleSurfaceColors(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* valid,
+                                std::uint32_t* rest, std::size_t* assigned);
+
+// The Highway target SampleSurfaceColors runs on now (HWY_SCALAR: every sample goes to the general path).
+std::int64_t SampleSurfaceColorsTarget();
+
+}  // namespace stereorig::depth_kernels
