@@ -166,7 +166,7 @@ def stereo_rig(demo: Demo) -> None:
     out/stereo/{left.yaml, right.yaml, stereo.yml, report.json} and out/stereo/rectified_01.png (lines every
     32 rows: matching points share a row)."""
     from stereorig.cli.rectify import side_by_side
-    from stereorig.cli.stereo_calibrate import rectified_vertical_error
+    from stereorig.cli.stereo_calibrate import file_pairs, rectified_vertical_error
 
     lefts = [demo.data / n for n in LEFT_IMAGES if (demo.data / n).is_file()]
     rights = [demo.data / n.name.replace("left", "right") for n in lefts]
@@ -180,7 +180,7 @@ def stereo_rig(demo: Demo) -> None:
     stereorig.save_camera(rect.right_camera, out / "right.yaml", "ros")
     stereorig.save_calibration(rect.calibration(), out / "stereo.yml", "opencv")
     demo.written += [out / "left.yaml", out / "right.yaml", out / "stereo.yml"]
-    vertical = rectified_vertical_error(result, rect)
+    vertical = rectified_vertical_error(result, rect, file_pairs([str(p) for p in lefts], [str(p) for p in rights]))
     a = stereorig.imread(lefts[0], "gray")
     b = stereorig.imread(rights[0], "gray")
     la, rb = rect.rectify(a, b)
