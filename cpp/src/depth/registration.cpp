@@ -185,11 +185,11 @@ void DepthColorRegistration::Impl::SplatRow(const float* zc, const std::int32_t*
     if (x0 > x1 || y0 > y1) continue;
     float* o = out + static_cast<std::size_t>(y0) * stride;
     if (x1 - x0 <= 1 && y1 - y0 <= 1) {  // the usual case, at most 2 x 2 pixels: no loops
-      o[x0] = std::min(o[x0], z);
-      o[x1] = std::min(o[x1], z);
-      o += (y1 - y0) * stride;
-      o[x0] = std::min(o[x0], z);
-      o[x1] = std::min(o[x1], z);
+      // All four loads before the stores: a footprint of one pixel or one row repeats addresses, and updating
+      // them one after another made each load wait for the previous store. Repeated addresses get equal values.
+      float* o1 = o + (y1 - y0) * stride;
+      const float a = std::min(o[x0], z), b = std::min(o[x1], z), c = std::min(o1[x0], z), d = std::min(o1[x1], z);
+      o[x0] = a, o[x1] = b, o1[x0] = c, o1[x1] = d;
       continue;
     }
     for (int y = y0; y <= y1; ++y, o += stride) {
