@@ -12,7 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from stereorig import CameraModel, Undistorter
-from stereorig.ros.conversions import camera_info_fields, camera_info_to_camera_model
+from stereorig.ros.conversions import _field, camera_info_fields, camera_info_to_camera_model
 from stereorig.ros.debayer import GRAY_SOURCES, to_gray
 
 __all__ = ["GRAY_SOURCES", "RECTIFIABLE", "CameraInfoRectifier", "to_gray"]
@@ -23,21 +23,36 @@ __all__ = ["GRAY_SOURCES", "RECTIFIABLE", "CameraInfoRectifier", "to_gray"]
 RECTIFIABLE = GRAY_SOURCES + ("16UC1", "32FC1")
 
 
+def _message_key(info: Any) -> tuple[Any, ...]:
+    """Every CameraInfo field the camera is built from, as received. Equal keys make equal cameras, and comparing
+    them takes microseconds where building the CameraModel to compare its fields took ~0.2 ms on every frame."""
+    roi = getattr(info, "roi", None)
+    box = None if roi is None else (roi.x_offset, roi.y_offset, roi.width, roi.height)
+    return (info.width, info.height, info.distortion_model, tuple(_field(info, "D")), tuple(_field(info, "K")),
+            tuple(_field(info, "R")), tuple(_field(info, "P")), getattr(info, "binning_x", 0),
+            getattr(info, "binning_y", 0), box)
+
+
 class CameraInfoRectifier:
     """Rectifies images of the camera described by the last CameraInfo given to ``update``."""
 
     def __init__(self) -> None:
         self._key: Optional[tuple[Any, ...]] = None
+        self._message_key: Optional[tuple[Any, ...]] = None  # of the last CameraInfo accepted
         self._undistorter: Optional[Undistorter] = None
         self.camera: Optional[CameraModel] = None
 
     def update(self, info: Any) -> bool:
         """Takes a CameraInfo; rebuilds the maps only when its calibration differs. True when rebuilt.
         Raises ValueError for a CameraInfo that cannot be rectified (uncalibrated, unsupported fields)."""
+        message_key = _message_key(info)
+        if message_key == self._message_key:  # the usual case: the same calibration as the last frame's
+            return False
         camera = camera_info_to_camera_model(info)
         fields = camera_info_fields(camera)
         key = tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in sorted(fields.items()))
         if key == self._key:
+            self._message_key = message_key
             return False
         if camera.K[0, 0] == 0.0:
             raise ValueError("info.K: the camera is uncalibrated (fx = 0)")
@@ -46,6 +61,7 @@ class CameraInfoRectifier:
         passthrough = not np.any(camera.dist)
         undistorter = None if passthrough else Undistorter(camera, new_K=camera.P, R=camera.R)
         self._key, self._undistorter, self.camera = key, undistorter, camera
+        self._message_key = message_key
         return True
 
     def rectify(self, image: npt.NDArray[Any]) -> npt.NDArray[Any]:

@@ -13,12 +13,12 @@ Each image is computed only while it has subscribers.
 """
 from __future__ import annotations
 
+import ctypes
 import sys
 from typing import Any, Optional, Sequence
 
 import numpy as np
 # Debian's ROS Python has no type information, and mypy may not see it at all (venvs): typed as Any.
-import message_filters  # type: ignore[import-not-found,import-untyped,unused-ignore]
 import rospy  # type: ignore[import-not-found,import-untyped,unused-ignore]
 from sensor_msgs.msg import CameraInfo, Image  # type: ignore[import-not-found,import-untyped,unused-ignore]
 
@@ -26,6 +26,7 @@ from stereorig import CameraModel
 from stereorig.ros.conversions import camera_model_to_camera_info, image_to_numpy, numpy_to_image
 from stereorig.ros.debayer import BAYER, to_colour
 from stereorig.ros.rectify import GRAY_SOURCES, RECTIFIABLE, CameraInfoRectifier, to_gray
+from stereorig.ros.sync import ExactTimeSynchronizer
 
 
 def rectified_camera(camera: CameraModel) -> CameraModel:
@@ -37,14 +38,21 @@ class UndistortNode:
     def __init__(self, queue_size: int = 5) -> None:
         self._rectifier = CameraInfoRectifier()
         self._rect_info: Optional[CameraInfo] = None
-        self._pub_rect = rospy.Publisher("image_rect", Image, queue_size=queue_size)
-        self._pub_gray = rospy.Publisher("image_rect_gray", Image, queue_size=queue_size)
-        self._pub_info = rospy.Publisher("camera_info_rect", CameraInfo, queue_size=queue_size)
-        # Large receive buffers: rospy's default (64 KiB) makes big images lag behind on TCP.
-        image_sub = message_filters.Subscriber("image_raw", Image, queue_size=queue_size, buff_size=1 << 24)
-        info_sub = message_filters.Subscriber("camera_info", CameraInfo, queue_size=queue_size)
-        self._sync = message_filters.TimeSynchronizer([image_sub, info_sub], queue_size)
-        self._sync.registerCallback(self._on_frame)
+        # tcp_nodelay: a frame leaves whole as soon as it is published; Nagle would hold back its last partial
+        # segment until the previous ones are acknowledged, and batching buys nothing on messages this large.
+        self._pub_rect = rospy.Publisher("image_rect", Image, queue_size=queue_size, tcp_nodelay=True)
+        self._pub_gray = rospy.Publisher("image_rect_gray", Image, queue_size=queue_size, tcp_nodelay=True)
+        self._pub_info = rospy.Publisher("camera_info_rect", CameraInfo, queue_size=queue_size, tcp_nodelay=True)
+        # message_filters.TimeSynchronizer's semantics (exact stamps, bounded queues) for less per message.
+        self._sync = ExactTimeSynchronizer(2, queue_size, self._on_frame)
+        # Large receive buffers: rospy's default (64 KiB) makes big images lag behind on TCP. tcp_nodelay: the
+        # publisher sends each message as soon as it is written instead of holding back its last partial
+        # segment (Nagle) until the previous ones are acknowledged; a latency cost on every frame otherwise.
+        self._subscribers = [
+            rospy.Subscriber("image_raw", Image, self._sync.input(0), queue_size=queue_size, buff_size=1 << 24,
+                             tcp_nodelay=True),
+            rospy.Subscriber("camera_info", CameraInfo, self._sync.input(1), queue_size=queue_size,
+                             tcp_nodelay=True)]
 
     def _on_frame(self, image_msg: Image, info_msg: CameraInfo) -> None:
         try:
@@ -80,8 +88,28 @@ class UndistortNode:
         self._pub_info.publish(self._rect_info)
 
 
+# glibc's mallopt parameters (malloc.h).
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+
+
+def keep_frame_buffers_in_heap() -> bool:
+    """Makes glibc serve the per-frame buffers (rospy's 16 MiB socket reads, images, serialized messages) from
+    its heap instead of fresh mmap()s. By default every allocation above its mmap threshold, which only ever
+    rises to the size of a freed block (a shrunk 16 MiB read: a few 100 KiB), is mapped anew, and each of its
+    pages faults in again: about 0.2 ms per received VGA frame. The heap then keeps up to 64 MiB of freed memory.
+    False where the C library has no mallopt (not glibc) or refuses the values; the node works the same, slower."""
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except AttributeError:
+        return False
+    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    # 32 MiB is the largest mmap threshold glibc accepts; trimming only beyond 64 MiB free at the heap's top.
+    return bool(mallopt(_M_MMAP_THRESHOLD, 32 << 20)) and bool(mallopt(_M_TRIM_THRESHOLD, 64 << 20))
+
+
 def main(argv: Optional[Sequence[str]] = None) -> None:
     args = list(sys.argv if argv is None else argv)
+    keep_frame_buffers_in_heap()
     rospy.init_node("stereorig_undistort", argv=args)
     UndistortNode(queue_size=int(rospy.get_param("~queue_size", 5)))
     rospy.spin()
