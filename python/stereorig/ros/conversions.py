@@ -167,8 +167,11 @@ def image_to_numpy(msg: Any) -> npt.NDArray[Any]:
     return array.astype(dtype)  # swaps the bytes into a fresh native array
 
 
-def image_fields(array: npt.NDArray[Any], encoding: str) -> dict[str, Any]:
-    """Plain Image fields (no header) of an array: tightly packed rows in the machine's byte order."""
+def image_fields(array: npt.NDArray[Any], encoding: str, copy: bool = True) -> dict[str, Any]:
+    """Plain Image fields (no header) of an array: tightly packed rows in the machine's byte order.
+
+    ``data`` is bytes; with ``copy=False`` it is the packed array itself (``array`` when already packed), for a
+    serializer that writes buffers (genpy's own takes only bytes)."""
     if not isinstance(array, np.ndarray):
         raise TypeError(f"array: expected a numpy.ndarray, got {type(array).__name__}")
     if encoding not in ENCODINGS:
@@ -184,7 +187,7 @@ def image_fields(array: npt.NDArray[Any], encoding: str) -> dict[str, Any]:
     native = np.ascontiguousarray(array, dtype=dtype)
     return {"height": int(array.shape[0]), "width": int(array.shape[1]), "encoding": encoding,
             "is_bigendian": int(sys.byteorder == "big"), "step": int(array.shape[1] * channels * dtype.itemsize),
-            "data": native.tobytes()}
+            "data": native.tobytes() if copy else native}
 
 
 def numpy_to_image(array: npt.NDArray[Any], encoding: str, header: Any = None, message_type: Any = None) -> Any:

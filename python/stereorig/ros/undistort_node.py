@@ -14,19 +14,54 @@ Each image is computed only while it has subscribers.
 from __future__ import annotations
 
 import ctypes
+import struct
 import sys
 from typing import Any, Optional, Sequence
 
 import numpy as np
+import numpy.typing as npt
 # Debian's ROS Python has no type information, and mypy may not see it at all (venvs): typed as Any.
 import rospy  # type: ignore[import-not-found,import-untyped,unused-ignore]
 from sensor_msgs.msg import CameraInfo, Image  # type: ignore[import-not-found,import-untyped,unused-ignore]
 
 from stereorig import CameraModel
-from stereorig.ros.conversions import camera_model_to_camera_info, image_to_numpy, numpy_to_image
+from stereorig.ros.conversions import camera_model_to_camera_info, image_fields, image_to_numpy
 from stereorig.ros.debayer import BAYER, to_colour
 from stereorig.ros.rectify import GRAY_SOURCES, RECTIFIABLE, CameraInfoRectifier, to_gray
 from stereorig.ros.sync import ExactTimeSynchronizer
+
+
+class PixelImage(Image):  # type: ignore[misc]  # Image is Any to mypy (see above)
+    """A sensor_msgs/Image whose ``data`` is a packed numpy array (``image_fields(..., copy=False)``), written to the
+    wire straight from its buffer. genpy's serializer takes uint8[] only as bytes, which cost two more copies of
+    every frame (tobytes, then struct.pack). The same type and md5sum: subscribers get the very same message.
+    (No ``__slots__`` of its own: genpy reads the fields' names from ``self.__slots__``.)"""
+
+    data: Any  # bytes, as genpy's, or the packed array
+
+    def serialize(self, buff: Any) -> None:
+        pixels = self.data
+        if isinstance(pixels, (bytes, bytearray)):
+            super().serialize(buff)
+            return
+        self.data = b""
+        try:
+            super().serialize(buff)  # every field, ``data`` (the last one) as its length 0 alone
+        finally:
+            self.data = pixels
+        view = memoryview(pixels).cast("B")
+        buff.seek(buff.tell() - 4)
+        buff.write(struct.pack("<I", len(view)))
+        buff.write(view)
+
+
+def pixel_image(array: npt.NDArray[Any], encoding: str, header: Any) -> PixelImage:
+    """A PixelImage of ``array``: what numpy_to_image makes, validated the same way, without copying the pixels."""
+    msg = PixelImage()
+    for key, value in image_fields(array, encoding, copy=False).items():
+        setattr(msg, key, value)
+    msg.header = header
+    return msg
 
 
 def rectified_camera(camera: CameraModel) -> CameraModel:
@@ -74,15 +109,15 @@ class UndistortNode:
         if self._pub_rect.get_num_connections() > 0:
             if encoding in BAYER:  # remapping the mosaic itself would blend neighbouring colours into each other
                 bgr = np.ascontiguousarray(to_colour(raw, encoding)[..., ::-1])
-                self._pub_rect.publish(numpy_to_image(self._rectifier.rectify(bgr), "bgr8", header=image_msg.header))
+                self._pub_rect.publish(pixel_image(self._rectifier.rectify(bgr), "bgr8", image_msg.header))
             else:
                 rect = self._rectifier.rectify(raw)
-                self._pub_rect.publish(numpy_to_image(rect, encoding, header=image_msg.header))
+                self._pub_rect.publish(pixel_image(rect, encoding, image_msg.header))
         if encoding in GRAY_SOURCES and self._pub_gray.get_num_connections() > 0:
             mono = encoding in ("mono8", "mono16")
             gray = rect if mono and rect is not None else self._rectifier.rectify(to_gray(raw, encoding))
             gray_encoding = "mono16" if gray.dtype == np.uint16 else "mono8"
-            self._pub_gray.publish(numpy_to_image(gray, gray_encoding, header=image_msg.header))
+            self._pub_gray.publish(pixel_image(gray, gray_encoding, image_msg.header))
         assert self._rect_info is not None
         self._rect_info.header = info_msg.header
         self._pub_info.publish(self._rect_info)
