@@ -239,23 +239,13 @@ template <int C>
 std::size_t DepthColorRegistration::Impl::SampleColors(const ColorView& color, std::uint8_t* out,
                                                        std::uint8_t* valid) const {
   const std::size_t n = static_cast<std::size_t>(dw) * dh;
-  rest.resize(n + depth_kernels::kRestSlack);
-  std::size_t assigned = 0, in_rest = 0;
-  // The kernels address colour and z-buffer bytes with 32-bit offsets.
-  const std::size_t bytes = (static_cast<std::size_t>(ch) - 1) * color.stride + static_cast<std::size_t>(cw) * C;
-  if (bytes < (std::size_t{1} << 31) && static_cast<std::size_t>(cw) * ch < (std::size_t{1} << 29)) {
-    depth_kernels::SurfaceSamples s;
-    s.u = pu.data(), s.v = pv.data(), s.z = pz.data(), s.count = n;
-    s.zbuf = zbuf.data(), s.width = cw, s.height = ch, s.tolerance = static_cast<float>(opt.occlusion_tolerance);
-    s.color = color.data, s.stride = color.stride, s.channels = C;
-    in_rest = depth_kernels::SampleSurfaceColors(s, out, valid, rest.data(), &assigned);
-  } else {
-    std::fill_n(out, n * C, std::uint8_t{0});
-    if (valid) std::fill_n(valid, n, std::uint8_t{0});
-    for (std::size_t i = 0; i < n; ++i) {
-      if (pz[i] > 0.0f) rest[in_rest++] = static_cast<std::uint32_t>(i);
-    }
-  }
+  rest.resize(n);
+  depth_kernels::SurfaceSamples s;
+  s.u = pu.data(), s.v = pv.data(), s.z = pz.data(), s.count = n;
+  s.zbuf = zbuf.data(), s.width = cw, s.height = ch, s.tolerance = static_cast<float>(opt.occlusion_tolerance);
+  s.color = color.data, s.stride = color.stride, s.channels = C;
+  std::size_t assigned = 0;
+  const std::size_t in_rest = depth_kernels::SampleSurfaceColors(s, out, valid, rest.data(), &assigned);
   for (std::size_t k = 0; k < in_rest; ++k) assigned += SampleOne<C>(color, rest[k], out, valid);
   return assigned;
 }

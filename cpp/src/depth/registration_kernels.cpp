@@ -172,7 +172,10 @@ std::size_t SampleAll(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* 
   const std::size_t bytes = (static_cast<std::size_t>(s.height) - 1) * s.stride +
                             static_cast<std::size_t>(s.width) * static_cast<std::size_t>(s.channels);
   const std::size_t reach = s.channels == 1 ? 4 : 8;
-  if (s.width >= 2 && s.height >= 2 && bytes >= s.stride + reach) switch (s.channels) {
+  // Colour and z-buffer bytes are addressed with 32-bit offsets.
+  const bool addressable = bytes < (std::size_t{1} << 31) &&
+                           static_cast<std::size_t>(s.width) * static_cast<std::size_t>(s.height) < (std::size_t{1} << 29);
+  if (s.width >= 2 && s.height >= 2 && bytes >= s.stride + reach && addressable) switch (s.channels) {
     case 1: return Sample<1>(s, out, valid, rest, assigned);
     case 3: return Sample<3>(s, out, valid, rest, assigned);
     case 4: return Sample<4>(s, out, valid, rest, assigned);

@@ -7,6 +7,6 @@ stereorig_add_test(test_registration)
 stereorig_add_test(test_error_model)
 # The colour-to-depth SIMD kernels on every Highway target (hwy::SetSupportedTargetsForTest).
 stereorig_add_test(test_registration_kernels)
-target_include_directories(test_registration_kernels PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+target_include_directories(test_registration_kernels PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${PROJECT_SOURCE_DIR}/cpp/tests)
 find_package(HWY 1.0 CONFIG QUIET NAMES hwy HWY)
 target_link_libraries(test_registration_kernels PRIVATE hwy::hwy)

@@ -15,19 +15,10 @@
 #include <vector>
 
 #include "depth/registration_kernels.h"
+#include "hwy_test_targets.h"
 
 namespace stereorig::depth_kernels {
 namespace {
-
-std::vector<std::int64_t> TargetsOfThisCpu() {
-  std::vector<std::int64_t> targets;
-  const std::uint64_t supported = static_cast<std::uint64_t>(hwy::SupportedTargets());
-  for (int i = 0; i < 64; ++i) {
-    const std::uint64_t bit = std::uint64_t{1} << i;
-    if (supported & bit) targets.push_back(static_cast<std::int64_t>(bit));
-  }
-  return targets;
-}
 
 struct Case {
   int width, height, channels;
@@ -113,7 +104,7 @@ void Reference(const Case& c, float tol, std::vector<std::uint8_t>* out, std::ve
 
 TEST(RegistrationKernels, EveryTargetGivesTheDefinitionsBytesAndLeavesTheRestToTheGeneralPath) {
   std::mt19937 rng(11);
-  const auto targets = TargetsOfThisCpu();
+  const auto targets = stereorig::test_support::HighwayTargetsOfThisCpu();
   ASSERT_GE(targets.size(), 2u);
   const float tol = 0.02f;
   for (int channels : {1, 3, 4})
@@ -135,7 +126,7 @@ TEST(RegistrationKernels, EveryTargetGivesTheDefinitionsBytesAndLeavesTheRestToT
         s.zbuf = c.zbuf.data(), s.width = c.width, s.height = c.height, s.tolerance = tol;
         s.color = c.color.data(), s.stride = c.stride, s.channels = channels;
         std::vector<std::uint8_t> out(c.z.size() * channels, 0xAB), valid(c.z.size(), 0xAB);
-        std::vector<std::uint32_t> rest(c.z.size() + kRestSlack);
+        std::vector<std::uint32_t> rest(c.z.size());
         std::size_t assigned = 0;
         const std::size_t in_rest = SampleSurfaceColors(s, out.data(), valid.data(), rest.data(), &assigned);
         // A requested target this build has no code for runs the next one down (EMU128: the scalar one).

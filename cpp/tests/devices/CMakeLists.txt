@@ -4,7 +4,7 @@ stereorig_add_test(test_device_core)
 target_include_directories(test_device_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 # The 4:2:2 SIMD kernels on every Highway target (hwy::SetSupportedTargetsForTest).
 stereorig_add_test(test_yuv422_kernels)
-target_include_directories(test_yuv422_kernels PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+target_include_directories(test_yuv422_kernels PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${PROJECT_SOURCE_DIR}/cpp/tests)
 find_package(HWY 1.0 CONFIG QUIET NAMES hwy HWY)
 target_link_libraries(test_yuv422_kernels PRIVATE hwy::hwy)
 stereorig_add_test(test_playback)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "devices/yuv422_kernels.h"
+#include "hwy_test_targets.h"
 
 namespace stereorig::devices {
 namespace {
@@ -34,22 +35,11 @@ std::vector<std::uint8_t> Reference(const std::vector<std::uint8_t>& src, std::s
   return out;
 }
 
-std::vector<std::int64_t> TargetsOfThisCpu() {
-  std::vector<std::int64_t> targets;
-  // Unsigned: Highway's targets use the top bit too (a signed shift into it is undefined behaviour).
-  const std::uint64_t supported = static_cast<std::uint64_t>(hwy::SupportedTargets());
-  for (int i = 0; i < 64; ++i) {
-    const std::uint64_t bit = std::uint64_t{1} << i;
-    if (supported & bit) targets.push_back(static_cast<std::int64_t>(bit));
-  }
-  return targets;
-}
-
 TEST(Yuv422Kernels, EveryTargetWidthAndLayoutGivesTheDefinitionsBytes) {
   std::mt19937 rng(7);
   const Yuv422Coefficients limited601{16, 76309, 104597, 25675, 53279, 132201};  // BT.601 limited range
   const Yuv422Coefficients full601{0, 65536, 91881, 22554, 46802, 116130};
-  const auto targets = TargetsOfThisCpu();
+  const auto targets = stereorig::test_support::HighwayTargetsOfThisCpu();
   ASSERT_GE(targets.size(), 2u);  // at least one SIMD target and the portable one
   for (std::int64_t target : targets) {
     hwy::SetSupportedTargetsForTest(target);

@@ -6,29 +6,12 @@ The stamps use the wall clock as ROS time, as a node without simulated time woul
 """
 from __future__ import annotations
 
-import importlib
-import sys
 import time
 from typing import Any
 
+from stereorig.ros.bag import import_rosbag
 from stereorig.ros.device_source import DeviceSource
 from stereorig.ros.device_topics import stamp_of
-
-ROS_PYTHON = "/usr/lib/python3/dist-packages"  # Debian's ROS 1 Python
-
-
-def import_rosbag() -> Any:
-    """rosbag, from Debian's dist-packages if the environment lacks it. The folder goes *after* the venv's own
-    packages, so that the venv's NumPy stays the one imported. ImportError (with the way out) if ROS is absent."""
-    try:
-        return importlib.import_module("rosbag")
-    except ImportError:
-        if ROS_PYTHON not in sys.path:
-            sys.path.append(ROS_PYTHON)
-    try:
-        return importlib.import_module("rosbag")
-    except ImportError as error:
-        raise ImportError(f"--bag needs ROS 1's rosbag (Debian: apt install python3-rosbag): {error}") from error
 
 
 class BagWriter:
