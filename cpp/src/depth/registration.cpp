@@ -238,15 +238,23 @@ void DepthColorRegistration::Impl::RegisterAny(const DepthView& depth, float* ou
 template <int C>
 std::size_t DepthColorRegistration::Impl::SampleColors(const ColorView& color, std::uint8_t* out,
                                                        std::uint8_t* valid) const {
+  // In chunks of a few depth rows, each one's leftovers right after it: their z-buffer and colour pixels are
+  // still in cache (after a whole frame, each of them missed it several times over).
+  constexpr std::size_t kChunk = 4096;  // a multiple of every vector width: only the last chunk has a tail
   const std::size_t n = static_cast<std::size_t>(dw) * dh;
-  rest.resize(n);
+  rest.resize(std::min(n, kChunk));
   depth_kernels::SurfaceSamples s;
-  s.u = pu.data(), s.v = pv.data(), s.z = pz.data(), s.count = n;
   s.zbuf = zbuf.data(), s.width = cw, s.height = ch, s.tolerance = static_cast<float>(opt.occlusion_tolerance);
   s.color = color.data, s.stride = color.stride, s.channels = C;
   std::size_t assigned = 0;
-  const std::size_t in_rest = depth_kernels::SampleSurfaceColors(s, out, valid, rest.data(), &assigned);
-  for (std::size_t k = 0; k < in_rest; ++k) assigned += SampleOne<C>(color, rest[k], out, valid);
+  for (std::size_t first = 0; first < n; first += kChunk) {
+    s.u = pu.data() + first, s.v = pv.data() + first, s.z = pz.data() + first, s.count = std::min(kChunk, n - first);
+    std::size_t in_chunk = 0;
+    const std::size_t in_rest = depth_kernels::SampleSurfaceColors(s, out + first * C, valid ? valid + first : nullptr,
+                                                                   rest.data(), &in_chunk);
+    assigned += in_chunk;
+    for (std::size_t k = 0; k < in_rest; ++k) assigned += SampleOne<C>(color, first + rest[k], out, valid);
+  }
   return assigned;
 }
 
