@@ -145,6 +145,7 @@ void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, f
   const float x_lo = xmin, x_hi = xmax, y_lo = ymin, y_hi = ymax;
   const float margin = static_cast<float>(opt.splat_margin);
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::int32_t w_hi = cw - 1, h_hi = ch - 1;
   // Written without branches (bitwise & on the tests, selects) so that GCC vectorizes it at -O3.
   for (int i = 0; i < dw; ++i) {
     const float z = static_cast<float>(raw[i]) * scale;  // uint16 0 -> 0; float NaN stays NaN: both fail z > 0
@@ -163,10 +164,11 @@ void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, f
     const float h_u = std::min(fu[i] * ratio + margin, kMaxHalfWidth);
     const float h_v = std::min(fv[i] * ratio + margin, kMaxHalfWidth);
     const float cu = inside ? pu : -1e6f, cv = inside ? pv : -1e6f;  // outside: an empty box, no NaN to int
-    x0[i] = CeilToInt(cu - h_u);
-    x1[i] = FloorToInt(cu + h_u);
-    y0[i] = CeilToInt(cv - h_v);
-    y1[i] = FloorToInt(cv + h_v);
+    // Clipped to the colour image here, in vectors, rather than per sample in the splat.
+    x0[i] = std::max(CeilToInt(cu - h_u), 0);
+    x1[i] = std::min(FloorToInt(cu + h_u), w_hi);
+    y0[i] = std::max(CeilToInt(cv - h_v), 0);
+    y1[i] = std::min(FloorToInt(cv + h_v), h_hi);
   }
 }
 
@@ -176,12 +178,10 @@ void DepthColorRegistration::Impl::SplatRow(const float* zc, const std::int32_t*
   const std::int32_t* bx1 = box + dw;
   const std::int32_t* by0 = box + 2 * dw;
   const std::int32_t* by1 = box + 3 * dw;
-  const std::int32_t w_hi = cw - 1, h_hi = ch - 1;
   for (int i = 0; i < dw; ++i) {
     const float z = zc[i];
     if (!(z > 0.0f)) continue;  // NaN: no sample, behind the camera or outside the colour view
-    const std::int32_t x0 = std::max(bx0[i], 0), x1 = std::min(bx1[i], w_hi);
-    const std::int32_t y0 = std::max(by0[i], 0), y1 = std::min(by1[i], h_hi);
+    const std::int32_t x0 = bx0[i], x1 = bx1[i], y0 = by0[i], y1 = by1[i];  // clipped to the image
     if (x0 > x1 || y0 > y1) continue;
     float* o = out + static_cast<std::size_t>(y0) * stride;
     if (x1 - x0 <= 1 && y1 - y0 <= 1) {  // the usual case, at most 2 x 2 pixels: no loops
