@@ -37,12 +37,14 @@ struct DepthColorRegistration::Impl {
   mutable std::vector<float> zbuf;        // colour-size z-buffer (ColorToDepth)
   mutable std::vector<float> ru, rv, rz;  // one row of pass A (DepthToColor)
   mutable std::vector<std::int32_t> bounds;  // one row of footprints: x0 x1 y0 y1 planes of dw each
+  mutable std::vector<std::int32_t> pixels;  // one row of one-pixel footprints (ProjectRow)
   mutable std::vector<std::uint32_t> rest;   // samples for the general colour path (ColorToDepth)
 
   void Build();
   template <typename Model, typename Raw>
-  void ProjectRow(const DepthView& depth, int row, float* u, float* v, float* zc, std::int32_t* box) const;
-  void SplatRow(const float* zc, const std::int32_t* box, float* out, std::size_t stride) const;
+  void ProjectRow(const DepthView& depth, int row, float* u, float* v, float* zc, std::int32_t* box,
+                  std::int32_t* pixel) const;
+  void SplatRow(const float* zc, const std::int32_t* box, const std::int32_t* pixel, float* out, std::size_t stride) const;
   template <typename Model>
   void Register(const DepthView& depth, float* out, std::size_t stride, bool keep_projections) const;
   void RegisterAny(const DepthView& depth, float* out, std::size_t stride, bool keep_projections) const;
@@ -103,7 +105,7 @@ void DepthColorRegistration::Impl::Build() {
   const double mx = 0.05 * (hi_x - lo_x), my = 0.05 * (hi_y - lo_y);
   xmin = static_cast<float>(lo_x - mx), xmax = static_cast<float>(hi_x + mx);
   ymin = static_cast<float>(lo_y - my), ymax = static_cast<float>(hi_y + my);
-  ru.resize(dw), rv.resize(dw), rz.resize(dw), bounds.resize(4 * static_cast<std::size_t>(dw));
+  ru.resize(dw), rv.resize(dw), rz.resize(dw), bounds.resize(4 * static_cast<std::size_t>(dw)), pixels.resize(dw);
 }
 
 namespace {
@@ -124,9 +126,8 @@ constexpr float kMaxHalfWidth = 8.0f;  // a sample closer than the baseline woul
 // FMA, so both clones round alike and every CPU gives the same projections.
 template <typename Model, typename Raw>
 __attribute__((target_clones("avx2", "default")))
-void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, float* __restrict u,
-                                              float* __restrict v, float* __restrict zc,
-                                              std::int32_t* __restrict box) const {
+void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, float* __restrict u, float* __restrict v, float* __restrict zc,
+                                              std::int32_t* __restrict box, std::int32_t* __restrict pixel) const {
   const Raw* __restrict raw = reinterpret_cast<const Raw*>(depth.Row(row));
   const std::size_t base = static_cast<std::size_t>(row) * dw;
   const float* __restrict rx = ax.data() + base;
@@ -146,6 +147,7 @@ void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, f
   const float margin = static_cast<float>(opt.splat_margin);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::int32_t w_hi = cw - 1, h_hi = ch - 1;
+  const std::int32_t by_offset = cw <= 0x8000 && ch <= 0x8000 ? 1 : 0;  // else every footprint by its box
   // Written without branches (bitwise & on the tests, selects) so that GCC vectorizes it at -O3.
   for (int i = 0; i < dw; ++i) {
     const float z = static_cast<float>(raw[i]) * scale;  // uint16 0 -> 0; float NaN stays NaN: both fail z > 0
@@ -165,28 +167,39 @@ void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, f
     const float h_v = std::min(fv[i] * ratio + margin, kMaxHalfWidth);
     const float cu = inside ? pu : -1e6f, cv = inside ? pv : -1e6f;  // outside: an empty box, no NaN to int
     // Clipped to the colour image here, in vectors, rather than per sample in the splat.
-    x0[i] = std::max(CeilToInt(cu - h_u), 0);
-    x1[i] = std::min(FloorToInt(cu + h_u), w_hi);
-    y0[i] = std::max(CeilToInt(cv - h_v), 0);
-    y1[i] = std::min(FloorToInt(cv + h_v), h_hi);
+    const std::int32_t bx0 = std::max(CeilToInt(cu - h_u), 0), bx1 = std::min(FloorToInt(cu + h_u), w_hi);
+    const std::int32_t by0 = std::max(CeilToInt(cv - h_v), 0), by1 = std::min(FloorToInt(cv + h_v), h_hi);
+    x0[i] = bx0, x1[i] = bx1, y0[i] = by0, y1[i] = by1;
+    // Most footprints are one pixel (the colour camera's pixels are about the depth camera's size): its
+    // row << 16 | column, so that the splat does no more than a load, a min and a store for it. -1: nothing
+    // to splat; -2: the footprint's box. (No multiply here: baseline x86-64 has no 32-bit vector multiply.)
+    // (Integer tests only, and one select, so that GCC vectorizes it; samples not inside have empty boxes.)
+    const std::int32_t nonempty = static_cast<std::int32_t>(bx0 <= bx1) & static_cast<std::int32_t>(by0 <= by1);
+    const std::int32_t one = static_cast<std::int32_t>(bx0 == bx1) & static_cast<std::int32_t>(by0 == by1) & by_offset;
+    pixel[i] = one ? (by0 << 16) | bx0 : -1 - nonempty;
   }
 }
 
-void DepthColorRegistration::Impl::SplatRow(const float* zc, const std::int32_t* box, float* out,
-                                            std::size_t stride) const {
+void DepthColorRegistration::Impl::SplatRow(const float* zc, const std::int32_t* box, const std::int32_t* pixel,
+                                            float* out, std::size_t stride) const {
   const std::int32_t* bx0 = box;
   const std::int32_t* bx1 = box + dw;
   const std::int32_t* by0 = box + 2 * dw;
   const std::int32_t* by1 = box + 3 * dw;
   for (int i = 0; i < dw; ++i) {
+    const std::int32_t p = pixel[i];
+    if (p >= 0) {  // one pixel: nearly every sample
+      float& o = out[static_cast<std::size_t>(p >> 16) * stride + static_cast<std::size_t>(p & 0xFFFF)];
+      o = std::min(o, zc[i]);
+      continue;
+    }
+    if (p == -1) continue;  // no sample, behind the camera, outside the colour view or an empty footprint
     const float z = zc[i];
-    if (!(z > 0.0f)) continue;  // NaN: no sample, behind the camera or outside the colour view
-    const std::int32_t x0 = bx0[i], x1 = bx1[i], y0 = by0[i], y1 = by1[i];  // clipped to the image
-    if (x0 > x1 || y0 > y1) continue;
+    const std::int32_t x0 = bx0[i], x1 = bx1[i], y0 = by0[i], y1 = by1[i];  // clipped to the image, not empty
     float* o = out + static_cast<std::size_t>(y0) * stride;
-    if (x1 - x0 <= 1 && y1 - y0 <= 1) {  // the usual case, at most 2 x 2 pixels: no loops
-      // All four loads before the stores: a footprint of one pixel or one row repeats addresses, and updating
-      // them one after another made each load wait for the previous store. Repeated addresses get equal values.
+    if (x1 - x0 <= 1 && y1 - y0 <= 1) {  // at most 2 x 2 pixels: no loops
+      // All four loads before the stores: a footprint of one row repeats addresses, and updating them one
+      // after another made each load wait for the previous store. Repeated addresses get equal values.
       float* o1 = o + (y1 - y0) * stride;
       const float a = std::min(o[x0], z), b = std::min(o[x1], z), c = std::min(o1[x0], z), d = std::min(o1[x1], z);
       o[x0] = a, o[x1] = b, o1[x0] = c, o1[x1] = d;
@@ -209,11 +222,11 @@ void DepthColorRegistration::Impl::Register(const DepthView& depth, float* out, 
       u = pu.data() + base, v = pv.data() + base, z = pz.data() + base;
     }
     if (depth.encoding == DepthEncoding::kUint16) {
-      ProjectRow<Model, std::uint16_t>(depth, row, u, v, z, bounds.data());
+      ProjectRow<Model, std::uint16_t>(depth, row, u, v, z, bounds.data(), pixels.data());
     } else {
-      ProjectRow<Model, float>(depth, row, u, v, z, bounds.data());
+      ProjectRow<Model, float>(depth, row, u, v, z, bounds.data(), pixels.data());
     }
-    SplatRow(z, bounds.data(), out, stride);
+    SplatRow(z, bounds.data(), pixels.data(), out, stride);
   }
   if (keep_projections) return;  // ColorToDepth's z-buffer: INF (nothing landed) fails its tests as NaN would
   for (int y = 0; y < ch; ++y) {
