@@ -32,8 +32,15 @@ struct DepthColorRegistration::Impl {
   float params[16] = {};
   float xmin = 0, xmax = 0, ymin = 0, ymax = 0;  // normalized region of the colour image (with a margin)
 
+  // ColorToDepth samples each depth row kDelay rows after splatting it, once the z-buffer rows it reads are
+  // final (checked: a later splat into them sends the frame to two full passes), so its projections live in a
+  // ring of kRing rows that stays in cache instead of a frame's worth of them.
+  static constexpr int kDelay = 24, kRing = 32;
+
   mutable std::mutex mutex;
-  mutable std::vector<float> pu, pv, pz;  // per depth pixel: colour pixel and colour-frame Z (ColorToDepth)
+  mutable std::vector<float> pu, pv, pz;  // colour pixel and colour-frame Z per depth sample: kRing rows or all
+  mutable std::vector<std::int32_t> read_hi;  // per ring row: the last colour row its samples read
+  mutable int pipeline_pause = 0;  // frames left on two passes after a frame whose geometry needed them
   mutable std::vector<float> zbuf;        // colour-size z-buffer (ColorToDepth)
   mutable std::vector<float> ru, rv, rz;  // one row of pass A (DepthToColor)
   mutable std::vector<std::int32_t> bounds;  // one row of footprints: x0 x1 y0 y1 planes of dw each
@@ -43,15 +50,25 @@ struct DepthColorRegistration::Impl {
   void Build();
   template <typename Model, typename Raw>
   void ProjectRow(const DepthView& depth, int row, float* u, float* v, float* zc, std::int32_t* box,
-                  std::int32_t* pixel) const;
+                  std::int32_t* pixel, std::int32_t* write_lo, std::int32_t* read_hi_out) const;
+  template <typename Model>
+  void ProjectAnyRow(const DepthView& depth, int row, float* u, float* v, float* zc, std::int32_t* write_lo,
+                     std::int32_t* read_hi_out) const;
   void SplatRow(const float* zc, const std::int32_t* box, const std::int32_t* pixel, float* out, std::size_t stride) const;
   template <typename Model>
   void Register(const DepthView& depth, float* out, std::size_t stride, bool keep_projections) const;
+  void CheckDepth(const DepthView& depth) const;
   void RegisterAny(const DepthView& depth, float* out, std::size_t stride, bool keep_projections) const;
+  template <typename Model>
+  bool ColorToDepthPipelined(const DepthView& depth, const ColorView& color, std::uint8_t* out, std::uint8_t* valid,
+                             std::size_t* assigned) const;
+  std::size_t SampleAny(const ColorView& color, const float* u, const float* v, const float* z, std::size_t count,
+                        std::uint8_t* out, std::uint8_t* valid) const;
   template <int C>
-  std::size_t SampleColors(const ColorView& color, std::uint8_t* out, std::uint8_t* valid) const;
+  std::size_t SampleSpan(const ColorView& color, const float* u, const float* v, const float* z, std::size_t count,
+                         std::uint8_t* out, std::uint8_t* valid) const;
   template <int C>
-  std::size_t SampleOne(const ColorView& color, std::size_t i, std::uint8_t* out, std::uint8_t* valid) const;
+  std::size_t SampleOne(const ColorView& color, float u, float v, float z, std::uint8_t* out, std::uint8_t* valid) const;
 };
 
 void DepthColorRegistration::Impl::Build() {
@@ -127,7 +144,8 @@ constexpr float kMaxHalfWidth = 8.0f;  // a sample closer than the baseline woul
 template <typename Model, typename Raw>
 __attribute__((target_clones("avx2", "default")))
 void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, float* __restrict u, float* __restrict v, float* __restrict zc,
-                                              std::int32_t* __restrict box, std::int32_t* __restrict pixel) const {
+                                              std::int32_t* __restrict box, std::int32_t* __restrict pixel,
+                                              std::int32_t* write_lo, std::int32_t* read_hi_out) const {
   const Raw* __restrict raw = reinterpret_cast<const Raw*>(depth.Row(row));
   const std::size_t base = static_cast<std::size_t>(row) * dw;
   const float* __restrict rx = ax.data() + base;
@@ -148,6 +166,8 @@ void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, f
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::int32_t w_hi = cw - 1, h_hi = ch - 1;
   const std::int32_t by_offset = cw <= 0x8000 && ch <= 0x8000 ? 1 : 0;  // else every footprint by its box
+  // The first colour row this row's splats write and the last one its samples read (ColorToDepth's pipeline).
+  std::int32_t lo = std::numeric_limits<std::int32_t>::max(), hi = std::numeric_limits<std::int32_t>::min();
   // Written without branches (bitwise & on the tests, selects) so that GCC vectorizes it at -O3.
   for (int i = 0; i < dw; ++i) {
     const float z = static_cast<float>(raw[i]) * scale;  // uint16 0 -> 0; float NaN stays NaN: both fail z > 0
@@ -177,7 +197,12 @@ void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, f
     const std::int32_t nonempty = static_cast<std::int32_t>(bx0 <= bx1) & static_cast<std::int32_t>(by0 <= by1);
     const std::int32_t one = static_cast<std::int32_t>(bx0 == bx1) & static_cast<std::int32_t>(by0 == by1) & by_offset;
     pixel[i] = one ? (by0 << 16) | bx0 : -1 - nonempty;
+    lo = std::min(lo, by0 | ((nonempty - 1) & 0x7FFFFFFF));  // by0 >= 0, or INT32_MAX for no footprint
+    // Samples read rows floor(v) and floor(v) + 1; trunc(v) >= floor(v) bounds them (and, unlike floor here,
+    // lets GCC vectorize the loop). -1e6 for samples not inside.
+    hi = std::max(hi, static_cast<std::int32_t>(cv) + 1);
   }
+  *write_lo = lo, *read_hi_out = hi;
 }
 
 void DepthColorRegistration::Impl::SplatRow(const float* zc, const std::int32_t* box, const std::int32_t* pixel,
@@ -212,6 +237,16 @@ void DepthColorRegistration::Impl::SplatRow(const float* zc, const std::int32_t*
 }
 
 template <typename Model>
+void DepthColorRegistration::Impl::ProjectAnyRow(const DepthView& depth, int row, float* u, float* v, float* zc,
+                                                 std::int32_t* write_lo, std::int32_t* read_hi_out) const {
+  if (depth.encoding == DepthEncoding::kUint16) {
+    ProjectRow<Model, std::uint16_t>(depth, row, u, v, zc, bounds.data(), pixels.data(), write_lo, read_hi_out);
+  } else {
+    ProjectRow<Model, float>(depth, row, u, v, zc, bounds.data(), pixels.data(), write_lo, read_hi_out);
+  }
+}
+
+template <typename Model>
 void DepthColorRegistration::Impl::Register(const DepthView& depth, float* out, std::size_t stride,
                                             bool keep_projections) const {
   for (int y = 0; y < ch; ++y) std::fill_n(out + static_cast<std::size_t>(y) * stride, cw, INFINITY);
@@ -221,11 +256,8 @@ void DepthColorRegistration::Impl::Register(const DepthView& depth, float* out, 
       const std::size_t base = static_cast<std::size_t>(row) * dw;
       u = pu.data() + base, v = pv.data() + base, z = pz.data() + base;
     }
-    if (depth.encoding == DepthEncoding::kUint16) {
-      ProjectRow<Model, std::uint16_t>(depth, row, u, v, z, bounds.data(), pixels.data());
-    } else {
-      ProjectRow<Model, float>(depth, row, u, v, z, bounds.data(), pixels.data());
-    }
+    std::int32_t write_lo, read_hi_row;
+    ProjectAnyRow<Model>(depth, row, u, v, z, &write_lo, &read_hi_row);
     SplatRow(z, bounds.data(), pixels.data(), out, stride);
   }
   if (keep_projections) return;  // ColorToDepth's z-buffer: INF (nothing landed) fails its tests as NaN would
@@ -235,49 +267,88 @@ void DepthColorRegistration::Impl::Register(const DepthView& depth, float* out, 
   }
 }
 
-void DepthColorRegistration::Impl::RegisterAny(const DepthView& depth, float* out, std::size_t stride,
-                                               bool keep_projections) const {
+void DepthColorRegistration::Impl::CheckDepth(const DepthView& depth) const {
   RequireValidDepth(depth, "depth");
   Require(depth.width == dw && depth.height == dh, "depth",
           "the depth camera's size " + std::to_string(dw) + "x" + std::to_string(dh) + ", got " +
               std::to_string(depth.width) + "x" + std::to_string(depth.height));
+}
+
+void DepthColorRegistration::Impl::RegisterAny(const DepthView& depth, float* out, std::size_t stride,
+                                               bool keep_projections) const {
+  CheckDepth(depth);
   DispatchModel(color_cam.model(), [&](auto model) {
     Register<decltype(model)>(depth, out, stride, keep_projections);
   });
 }
 
-// Colour of each depth sample from pu / pv / pz and the z-buffer of the last RegisterAny(keep_projections):
-// samples inside a surface in SIMD (registration_kernels.h), the others here.
+// Colour-to-depth in one pass over the rows: project and splat row r, then sample row r - kDelay, whose
+// z-buffer rows no later splat may touch. False (the output partly written) when one would: the colour camera
+// sees the depth rows too steeply for the delay (a rolled camera, strong parallax across rows).
+template <typename Model>
+bool DepthColorRegistration::Impl::ColorToDepthPipelined(const DepthView& depth, const ColorView& color,
+                                                         std::uint8_t* out, std::uint8_t* valid,
+                                                         std::size_t* assigned) const {
+  std::fill(zbuf.begin(), zbuf.end(), INFINITY);
+  const std::size_t C = static_cast<std::size_t>(color.channels);
+  std::int32_t read_so_far = std::numeric_limits<std::int32_t>::min();  // the last colour row sampled rows read
+  std::size_t count = 0;
+  for (int row = 0; row < dh + kDelay; ++row) {
+    if (row < dh) {
+      const std::size_t at = static_cast<std::size_t>(row % kRing) * dw;
+      std::int32_t write_lo;
+      ProjectAnyRow<Model>(depth, row, pu.data() + at, pv.data() + at, pz.data() + at, &write_lo, &read_hi[row % kRing]);
+      if (write_lo <= read_so_far) return false;
+      SplatRow(pz.data() + at, bounds.data(), pixels.data(), zbuf.data(), static_cast<std::size_t>(cw));
+    }
+    const int done = row - kDelay;  // every splat that can reach this row's reads has been made
+    if (done < 0) continue;
+    const std::size_t at = static_cast<std::size_t>(done % kRing) * dw, first = static_cast<std::size_t>(done) * dw;
+    count += SampleAny(color, pu.data() + at, pv.data() + at, pz.data() + at, static_cast<std::size_t>(dw),
+                       out + first * C, valid ? valid + first : nullptr);
+    read_so_far = std::max(read_so_far, read_hi[done % kRing]);
+  }
+  *assigned = count;
+  return true;
+}
+
+std::size_t DepthColorRegistration::Impl::SampleAny(const ColorView& color, const float* u, const float* v,
+                                                    const float* z, std::size_t count, std::uint8_t* out,
+                                                    std::uint8_t* valid) const {
+  switch (color.channels) {
+    case 1: return SampleSpan<1>(color, u, v, z, count, out, valid);
+    case 3: return SampleSpan<3>(color, u, v, z, count, out, valid);
+    default: return SampleSpan<4>(color, u, v, z, count, out, valid);
+  }
+}
+
+// Colours of `count` depth samples against the z-buffer: samples inside a surface in SIMD
+// (registration_kernels.h), the others right after them by the general definition, while their z-buffer and
+// colour pixels are still in cache.
 template <int C>
-std::size_t DepthColorRegistration::Impl::SampleColors(const ColorView& color, std::uint8_t* out,
-                                                       std::uint8_t* valid) const {
-  // In chunks of a few depth rows, each one's leftovers right after it: their z-buffer and colour pixels are
-  // still in cache (after a whole frame, each of them missed it several times over).
-  constexpr std::size_t kChunk = 4096;  // a multiple of every vector width: only the last chunk has a tail
-  const std::size_t n = static_cast<std::size_t>(dw) * dh;
-  rest.resize(std::min(n, kChunk));
+std::size_t DepthColorRegistration::Impl::SampleSpan(const ColorView& color, const float* u, const float* v,
+                                                     const float* z, std::size_t count, std::uint8_t* out,
+                                                     std::uint8_t* valid) const {
+  if (rest.size() < count) rest.resize(count);
   depth_kernels::SurfaceSamples s;
+  s.u = u, s.v = v, s.z = z, s.count = count;
   s.zbuf = zbuf.data(), s.width = cw, s.height = ch, s.tolerance = static_cast<float>(opt.occlusion_tolerance);
   s.color = color.data, s.stride = color.stride, s.channels = C;
   std::size_t assigned = 0;
-  for (std::size_t first = 0; first < n; first += kChunk) {
-    s.u = pu.data() + first, s.v = pv.data() + first, s.z = pz.data() + first, s.count = std::min(kChunk, n - first);
-    std::size_t in_chunk = 0;
-    const std::size_t in_rest = depth_kernels::SampleSurfaceColors(s, out + first * C, valid ? valid + first : nullptr,
-                                                                   rest.data(), &in_chunk);
-    assigned += in_chunk;
-    for (std::size_t k = 0; k < in_rest; ++k) assigned += SampleOne<C>(color, first + rest[k], out, valid);
+  const std::size_t in_rest = depth_kernels::SampleSurfaceColors(s, out, valid, rest.data(), &assigned);
+  for (std::size_t k = 0; k < in_rest; ++k) {
+    const std::size_t i = rest[k];
+    assigned += SampleOne<C>(color, u[i], v[i], z[i], out + i * C, valid ? valid + i : nullptr);
   }
   return assigned;
 }
 
 // One sample by the general definition: at edges, occlusions and the image border (and the kernels' leftovers).
 template <int C>
-std::size_t DepthColorRegistration::Impl::SampleOne(const ColorView& color, std::size_t i, std::uint8_t* out,
-                                                    std::uint8_t* valid) const {
+std::size_t DepthColorRegistration::Impl::SampleOne(const ColorView& color, float u, float v, float z,
+                                                    std::uint8_t* out, std::uint8_t* valid) const {
   const float tol = static_cast<float>(opt.occlusion_tolerance);
   const float* zb = zbuf.data();
-  const float z = pz[i], u = pu[i], v = pv[i];
   if (!(z > 0.0f)) return 0;
   const int x0 = FloorToInt(u), y0 = FloorToInt(v);
   if (x0 < -1 || y0 < -1 || x0 >= cw || y0 >= ch) return 0;
@@ -303,10 +374,9 @@ std::size_t DepthColorRegistration::Impl::SampleOne(const ColorView& color, std:
                              static_cast<std::size_t>(x0 + (k & 1)) * C;
     for (int c = 0; c < C; ++c) acc[c] += w[k] * px[c];
   }
-  std::uint8_t* o = out + i * C;
   const float inv = 1.0f / wsum;
-  for (int c = 0; c < C; ++c) o[c] = static_cast<std::uint8_t>(std::min(255.0f, acc[c] * inv + 0.5f));
-  if (valid) valid[i] = 1;
+  for (int c = 0; c < C; ++c) out[c] = static_cast<std::uint8_t>(std::min(255.0f, acc[c] * inv + 0.5f));
+  if (valid) *valid = 1;
   return 1;
 }
 
@@ -352,17 +422,35 @@ std::size_t DepthColorRegistration::ColorToDepth(const DepthView& depth, const C
   Require(color.channels == 1 || color.channels == 3 || color.channels == 4, "color", "1, 3 or 4 channels");
   Require(color.stride >= static_cast<std::size_t>(color.width) * color.channels, "color", "rows of width * channels bytes");
   Require(out != nullptr, "out", "an output buffer");
+  m.CheckDepth(depth);
   std::lock_guard<std::mutex> lock(m.mutex);
-  const std::size_t n = static_cast<std::size_t>(m.dw) * m.dh;
-  m.pu.resize(n), m.pv.resize(n), m.pz.resize(n);
   m.zbuf.resize(static_cast<std::size_t>(m.cw) * m.ch);
-  m.RegisterAny(depth, m.zbuf.data(), m.cw, true);
-
   std::size_t assigned = 0;
-  switch (color.channels) {
-    case 1: assigned = m.SampleColors<1>(color, out, valid); break;
-    case 3: assigned = m.SampleColors<3>(color, out, valid); break;
-    default: assigned = m.SampleColors<4>(color, out, valid); break;
+  if (m.opt.row_pipeline) {
+    if (m.pipeline_pause == 0) {
+      const std::size_t ring = static_cast<std::size_t>(Impl::kRing) * m.dw;
+      if (m.pu.size() < ring) m.pu.resize(ring), m.pv.resize(ring), m.pz.resize(ring);
+      m.read_hi.resize(Impl::kRing);
+      bool done = false;
+      DispatchModel(m.color_cam.model(), [&](auto model) {
+        done = m.ColorToDepthPipelined<decltype(model)>(depth, color, out, valid, &assigned);
+      });
+      if (done) return assigned;
+      m.pipeline_pause = 30;  // this rig's geometry (or this scene) needs two passes: try again in 30 frames
+    } else {
+      --m.pipeline_pause;
+    }
+  }
+  // Two passes: project and splat every row, then sample every row (in chunks, each one's leftovers right
+  // after it while their pixels are in cache).
+  constexpr std::size_t kChunk = 4096;  // a multiple of every vector width: only the last chunk has a tail
+  const std::size_t n = static_cast<std::size_t>(m.dw) * m.dh, C = static_cast<std::size_t>(color.channels);
+  m.pu.resize(n), m.pv.resize(n), m.pz.resize(n);
+  m.RegisterAny(depth, m.zbuf.data(), m.cw, true);
+  assigned = 0;
+  for (std::size_t first = 0; first < n; first += kChunk) {
+    assigned += m.SampleAny(color, m.pu.data() + first, m.pv.data() + first, m.pz.data() + first,
+                            std::min(kChunk, n - first), out + first * C, valid ? valid + first : nullptr);
   }
   return assigned;
 }

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
+#include <string>
 #include <vector>
 
 #include "depth_test_cameras.h"
@@ -295,6 +297,47 @@ TEST(Registration, RejectsBadArguments) {
   EXPECT_THROW(reg.ColorToDepth(DepthView::Float32(rig.depth.data(), rig.w, rig.h), ColorView{color.data(), 10, 10, 3, 30},
                                 out.data(), nullptr),
                InvalidArgument);
+}
+
+// ColorToDepth's row pipeline (each row sampled a fixed number of rows after its splat) gives the bytes of two
+// full passes: on the rig; on one whose colour camera sits 20 cm lower, where the box's parallax (about 35
+// colour rows against the wall) reaches rows already sampled, so the frame must fall back to two passes (and
+// the next frame starts there); and on a colour camera rolled a quarter turn (depth rows become columns).
+TEST(Registration, ColorToDepthRowPipelineGivesTheBytesOfTwoPasses) {
+  const Rig& rig = TheRig();
+  std::mt19937 rng(5);
+  std::vector<std::uint8_t> color(static_cast<std::size_t>(rig.w) * rig.h * 4);
+  for (auto& b : color) b = static_cast<std::uint8_t>(rng());
+  std::vector<std::uint16_t> mm(rig.depth.size());
+  for (std::size_t i = 0; i < mm.size(); ++i) mm[i] = static_cast<std::uint16_t>(std::lround(rig.depth[i] * 1000.0));
+  const std::vector<Rigid3d> poses = {
+      rig.color_from_depth,
+      {rig.color_from_depth.R, Eigen::Vector3d(-0.025, -0.2, 0.002)},
+      {RotationZ(M_PI / 2) * rig.color_from_depth.R, rig.color_from_depth.t}};
+  RegistrationOptions two_passes;
+  two_passes.row_pipeline = false;
+  const std::size_t n = rig.depth.size();
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const DepthColorRegistration piped(rig.depth_cam, rig.color_cam, poses[k]);
+    const DepthColorRegistration passes(rig.depth_cam, rig.color_cam, poses[k], two_passes);
+    for (int channels : {1, 3, 4}) {
+      for (bool u16 : {false, true}) {
+        for (int frame = 0; frame < 2; ++frame) {
+          const DepthView dv = u16 ? DepthView::Uint16(mm.data(), rig.w, rig.h) : DepthView::Float32(rig.depth.data(), rig.w, rig.h);
+          const ColorView cv{color.data(), rig.w, rig.h, channels, static_cast<std::size_t>(rig.w) * channels};
+          std::vector<std::uint8_t> out_a(n * channels, 0xAB), valid_a(n, 0xAB), out_b(n * channels, 0xCD), valid_b(n, 0xCD);
+          const std::size_t a = piped.ColorToDepth(dv, cv, out_a.data(), valid_a.data());
+          const std::size_t b = passes.ColorToDepth(dv, cv, out_b.data(), valid_b.data());
+          const std::string where = "pose " + std::to_string(k) + " channels " + std::to_string(channels) +
+                                    (u16 ? " uint16" : " float") + " frame " + std::to_string(frame);
+          EXPECT_GT(b, n / 4) << where;
+          EXPECT_EQ(a, b) << where;
+          EXPECT_TRUE(out_a == out_b) << where;
+          EXPECT_TRUE(valid_a == valid_b) << where;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -41,6 +41,10 @@ struct RegistrationOptions {
   // Extra half-width of each splat in colour pixels: closes cracks on slanted surfaces (where neighbouring
   // samples' parallax differs), at the price of growing silhouettes by this much.
   double splat_margin = 0.05;
+  // Colour to depth in one pass over the rows (each row sampled once the z-buffer rows it reads are final; far
+  // less memory traffic), falling back to two full passes for a frame whose geometry needs them. Both give the
+  // same bytes; false: always two passes.
+  bool row_pipeline = true;
 };
 
 class DepthColorRegistration {
