@@ -360,22 +360,23 @@ std::size_t DepthColorRegistration::Impl::SampleOne(const ColorView& color, floa
     const int x = x0 + (k & 1), y = y0 + (k >> 1);
     same[k] = x >= 0 && y >= 0 && x < cw && y < ch && std::abs(zb[static_cast<std::size_t>(y) * cw + x] - z) <= limit;
   }
-  // Visible when the nearest colour pixel shows this surface; blend only the neighbours that show it too. Where
-  // all four do, this is the kernels' arithmetic exactly (0 + a == a, then the same sums in the same order).
+  // Visible when the nearest colour pixel shows this surface; blend only the neighbours that show it too, with
+  // the kernels' 1/16-pixel weights. Where all four do, the weights sum to 256 and this is the kernels'
+  // arithmetic exactly.
   if (!same[(fu >= 0.5f ? 1 : 0) + (fv >= 0.5f ? 2 : 0)]) return 0;
-  const float w[4] = {same[0] ? (1 - fu) * (1 - fv) : 0.0f, same[1] ? fu * (1 - fv) : 0.0f,
-                      same[2] ? (1 - fu) * fv : 0.0f, same[3] ? fu * fv : 0.0f};
-  const float wsum = w[0] + w[1] + w[2] + w[3];
-  if (!(wsum > 0.0f)) return 0;
-  float acc[C] = {};
+  const int iu = static_cast<int>(16.0f * fu + 0.5f), iv = static_cast<int>(16.0f * fv + 0.5f);
+  const int wx[2] = {16 - iu, iu}, wy[2] = {16 - iv, iv};
+  int wsum = 0, acc[C] = {};
   for (int k = 0; k < 4; ++k) {
     if (!same[k]) continue;  // also keeps reads inside the image on its border
+    const int w = wx[k & 1] * wy[k >> 1];
     const std::uint8_t* px = color.data + static_cast<std::size_t>(y0 + (k >> 1)) * color.stride +
                              static_cast<std::size_t>(x0 + (k & 1)) * C;
-    for (int c = 0; c < C; ++c) acc[c] += w[k] * px[c];
+    wsum += w;
+    for (int c = 0; c < C; ++c) acc[c] += w * px[c];
   }
-  const float inv = 1.0f / wsum;
-  for (int c = 0; c < C; ++c) out[c] = static_cast<std::uint8_t>(std::min(255.0f, acc[c] * inv + 0.5f));
+  if (wsum == 0) return 0;  // not reached: the nearest pixel's weight is at least 8 * 8
+  for (int c = 0; c < C; ++c) out[c] = static_cast<std::uint8_t>((acc[c] + wsum / 2) / wsum);
   if (valid) *valid = 1;
   return 1;
 }

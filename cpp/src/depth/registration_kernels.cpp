@@ -51,7 +51,7 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
   const hn::RebindToSigned<decltype(df)> di;
   using VI = hn::Vec<decltype(di)>;
   const std::size_t n = hn::Lanes(df);
-  const auto one = hn::Set(df, 1.0f), half = hn::Set(df, 0.5f), top = hn::Set(df, 255.0f);
+  const auto half = hn::Set(df, 0.5f);
   const auto zero = hn::Zero(df), tol = hn::Set(df, s.tolerance);
   const auto last_x = hn::Set(df, static_cast<float>(s.width - 1)), last_y = hn::Set(df, static_cast<float>(s.height - 1));
   const auto width = hn::Set(di, s.width), stride = hn::Set(di, static_cast<std::int32_t>(s.stride));
@@ -60,9 +60,10 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
   // lie in the image.
   const std::int32_t bytes = static_cast<std::int32_t>((s.height - 1) * s.stride + s.width * C);
   const auto reach_end = hn::Set(di, bytes - (C == 1 ? 4 : 8) - static_cast<std::int32_t>(s.stride) + 1);
-  const auto channel = [&](const VI& word, int shift) {
-    return hn::ConvertTo(df, hn::And(shift == 0 ? word : hn::ShiftRightSame(word, shift), byte));
-  };
+  const hn::Repartition<std::uint16_t, decltype(di)> d16;  // two 16-bit halves per lane
+  const auto sixteen = hn::Set(df, 16.0f);
+  const auto sixteen_i = hn::Set(di, 16), even_bytes = hn::Set(di, 0x00FF00FF);
+  const auto rounding = hn::Set(d16, std::uint16_t{128});
   const hn::Rebind<std::uint8_t, decltype(di)> d8;     // one byte per lane
   const hn::Repartition<std::uint8_t, decltype(di)> d8x4;  // four bytes per lane
   std::size_t in_rest = 0, coloured = 0;
@@ -93,46 +94,54 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
     // The colour reads do not wait for the z-buffer's: lanes whose colour bytes are out of reach read the first
     // pixel, and lanes that turn out occluded are discarded below.
     const auto safe = hn::IfThenElseZero(readable, offset);
-    const auto fu = hn::Sub(u, fx0), fv = hn::Sub(v, fy0);
-    const auto gu = hn::Sub(one, fu), gv = hn::Sub(one, fv);
-    const auto w0 = hn::Mul(gu, gv), w1 = hn::Mul(fu, gv), w2 = hn::Mul(gu, fv), w3 = hn::Mul(fu, fv);
-    const auto inv = hn::Div(one, hn::Add(hn::Add(hn::Add(w0, w1), w2), w3));
-    // Per row, the low and high 32 bits of the 8 bytes at the pixel (grey: one 4-byte word holds both pixels).
-    VI top_lo, top_hi, bottom_lo, bottom_hi;
-    if constexpr (C == 1) {
-      top_lo = top_hi = ReadWords(di, s.color, safe);
-      bottom_lo = bottom_hi = ReadWords(di, s.color, hn::Add(safe, stride));
-    } else {
-      ReadPairs(di, s.color, safe, &top_lo, &top_hi);
-      ReadPairs(di, s.color, hn::Add(safe, stride), &bottom_lo, &bottom_hi);
+    // 1/16-pixel weights: iu = trunc(16 (u - floor u) + 0.5) in [0, 16] (16 fu is exact, so a fused multiply-add
+    // rounds alike), horizontal (16 - iu, iu), vertical (16 - iv, iv).
+    const auto iu = hn::ConvertTo(di, hn::Add(hn::Mul(hn::Sub(u, fx0), sixteen), half));
+    const auto iv = hn::ConvertTo(di, hn::Add(hn::Mul(hn::Sub(v, fy0), sixteen), half));
+    // The four pixels' bytes, channel c at bits 8c: top left, top right, bottom left, bottom right.
+    VI tl, tr, bl, br;
+    if constexpr (C == 1) {  // one 4-byte word holds both pixels of a row
+      tl = ReadWords(di, s.color, safe), tr = hn::ShiftRight<8>(tl);
+      bl = ReadWords(di, s.color, hn::Add(safe, stride)), br = hn::ShiftRight<8>(bl);
+    } else {  // the low and high 32 bits of the 8 bytes at the pixel; RGB's right pixel straddles them
+      VI lo, hi;
+      ReadPairs(di, s.color, safe, &lo, &hi);
+      tl = lo, tr = C == 4 ? hi : hn::Or(hn::And(hn::ShiftRight<24>(lo), byte), hn::ShiftLeft<8>(hi));
+      ReadPairs(di, s.color, hn::Add(safe, stride), &lo, &hi);
+      bl = lo, br = C == 4 ? hi : hn::Or(hn::And(hn::ShiftRight<24>(lo), byte), hn::ShiftLeft<8>(hi));
     }
-    VI value[C];
-    for (int c = 0; c < C; ++c) {
-      // Channel c of the right neighbour: byte C + c of the 8 (grey: byte 1 of the word).
-      const int r = C == 1 ? 1 : C + c;
-      const VI& top_r = r < 4 ? top_lo : top_hi;
-      const VI& bottom_r = r < 4 ? bottom_lo : bottom_hi;
-      const int shift_r = 8 * (r & 3);
-      const auto acc = hn::Add(hn::Add(hn::Add(hn::Mul(w0, channel(top_lo, 8 * c)), hn::Mul(w1, channel(top_r, shift_r))),
-                                       hn::Mul(w2, channel(bottom_lo, 8 * c))),
-                               hn::Mul(w3, channel(bottom_r, shift_r)));
-      // 0 in lanes not coloured here: every output byte is written, so nothing needs clearing first.
-      value[c] = hn::IfThenElseZero(fast_i, hn::ConvertTo(di, hn::Min(top, hn::Add(hn::Mul(acc, inv), half))));
-    }
+    // Two channels per 32-bit lane, one in each 16-bit half (bytes 0 and 2, then 1 and 3): the products stay
+    // below 2^16 (255 * 16 * 16 + 128), so 16-bit multiplies give every channel exactly.
+    const auto both = [&](const VI& w) { return hn::BitCast(d16, hn::Or(w, hn::ShiftLeft<16>(w))); };
+    const auto wx0 = both(hn::Sub(sixteen_i, iu)), wx1 = both(iu), wy0 = both(hn::Sub(sixteen_i, iv)), wy1 = both(iv);
+    const auto blend = [&](const VI& a, const VI& b, const VI& c, const VI& d) {
+      const auto top = hn::Add(hn::Mul(hn::BitCast(d16, hn::And(a, even_bytes)), wx0),
+                               hn::Mul(hn::BitCast(d16, hn::And(b, even_bytes)), wx1));
+      const auto bottom = hn::Add(hn::Mul(hn::BitCast(d16, hn::And(c, even_bytes)), wx0),
+                                  hn::Mul(hn::BitCast(d16, hn::And(d, even_bytes)), wx1));
+      return hn::BitCast(di, hn::ShiftRight<8>(hn::Add(hn::Add(hn::Mul(top, wy0), hn::Mul(bottom, wy1)), rounding)));
+    };
+    VI value = blend(tl, tr, bl, br);  // channels 0 and 2
     if constexpr (C == 1) {
-      hn::StoreU(hn::DemoteTo(d8, value[0]), d8, o);
+      value = hn::And(value, byte);
+    } else {  // channels 1 and 3, into bytes 1 and 3
+      value = hn::Or(value, hn::ShiftLeft<8>(blend(hn::ShiftRight<8>(tl), hn::ShiftRight<8>(tr),
+                                                   hn::ShiftRight<8>(bl), hn::ShiftRight<8>(br))));
+    }
+    // 0 in lanes not coloured here: every output byte is written, so nothing needs clearing first.
+    value = hn::IfThenElseZero(fast_i, value);
+    if constexpr (C == 1) {
+      hn::StoreU(hn::DemoteTo(d8, value), d8, o);
     } else if constexpr (C == 3) {
-      // Each lane's R G B 0 as one word, stored 3 bytes apart: the 4th byte lands on the next pixel's R, which
+      // Each lane's R G B x as one word, stored 3 bytes apart: the 4th byte lands on the next pixel's R, which
       // the next store rewrites; the last lane copies 3 bytes. (Highway 1.0's StoreInterleaved3 of partial
       // vectors goes through a memcpy that costs more than the rest of the loop.)
       alignas(HWY_MAX_BYTES) std::int32_t packed[HWY_MAX_BYTES / sizeof(std::int32_t)];
-      hn::Store(hn::Or(value[0], hn::Or(hn::ShiftLeft<8>(value[1]), hn::ShiftLeft<16>(value[2]))), di, packed);
+      hn::Store(value, di, packed);
       for (std::size_t k = 0; k + 1 < n; ++k) std::memcpy(o + 3 * k, packed + k, 4);
       std::memcpy(o + 3 * (n - 1), packed + n - 1, 3);
     } else {
-      const auto rgba = hn::Or(hn::Or(value[0], hn::ShiftLeft<8>(value[1])),
-                               hn::Or(hn::ShiftLeft<16>(value[2]), hn::ShiftLeft<24>(value[3])));
-      hn::StoreU(hn::BitCast(d8x4, rgba), d8x4, o);
+      hn::StoreU(hn::BitCast(d8x4, value), d8x4, o);
     }
     if (val) hn::StoreU(hn::DemoteTo(d8, hn::IfThenElseZero(fast_i, hn::Set(di, 1))), d8, val);
     coloured += hn::CountTrue(di, fast_i);

@@ -5,11 +5,11 @@
 // the rest (edges, occlusions, the image border, the vector tail) are listed for the scalar general path in
 // registration.cpp, which gives the same bytes for the samples it shares with this one.
 //
-// The arithmetic is the scalar definition, operation for operation in float (the file is compiled without
-// floating-point contraction, so no target fuses a multiply-add), so every CPU gives the same bytes:
-//   x0 = floor(u), y0 = floor(v), fu = u - x0, fv = v - y0,
-//   w = ((1-fu)(1-fv), fu(1-fv), (1-fu)fv, fu fv), inv = 1 / (((w0 + w1) + w2) + w3),
-//   out_c = trunc(min(255, (((w0 p00_c + w1 p01_c) + w2 p10_c) + w3 p11_c) * inv + 0.5)).
+// The arithmetic is integer bilinear interpolation at 1/16 pixel, exact on every target, so every CPU gives
+// the same bytes:
+//   x0 = floor(u), y0 = floor(v), iu = trunc(16 (u - x0) + 0.5), iv = trunc(16 (v - y0) + 0.5)  (in [0, 16]),
+//   out_c = (((16 - iu) p00_c + iu p01_c) (16 - iv) + ((16 - iu) p10_c + iu p11_c) iv + 128) >> 8.
+// (16 (u - x0) is exact, so the one float rounding is the same with or without fused multiply-adds.)
 #include <cstddef>
 #include <cstdint>
 

@@ -10,3 +10,7 @@ stereorig_add_test(test_registration_kernels)
 target_include_directories(test_registration_kernels PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${PROJECT_SOURCE_DIR}/cpp/tests)
 find_package(HWY 1.0 CONFIG QUIET NAMES hwy HWY)
 target_link_libraries(test_registration_kernels PRIVATE hwy::hwy)
+# test_registration runs ColorToDepth on every Highway target too (the scalar one sends every sample to the
+# general path).
+target_include_directories(test_registration PRIVATE ${PROJECT_SOURCE_DIR}/cpp/tests)
+target_link_libraries(test_registration PRIVATE hwy::hwy)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "depth_test_cameras.h"
+#include "hwy_test_targets.h"
 #include "stereorig/camera/rotation.h"
 #include "stereorig/core/error.h"
 #include "stereorig/depth/registration.h"
@@ -337,6 +338,37 @@ TEST(Registration, ColorToDepthRowPipelineGivesTheBytesOfTwoPasses) {
         }
       }
     }
+  }
+}
+
+// Every CPU gives the same bytes: ColorToDepth on each Highway target this CPU has, including the portable
+// scalar one, which leaves every sample to the general path (registration.cpp's SampleOne) instead of the SIMD
+// kernel: the two share their arithmetic for samples inside a surface.
+TEST(Registration, ColorToDepthGivesTheSameBytesOnEveryHighwayTarget) {
+  const Rig& rig = TheRig();
+  const DepthColorRegistration reg(rig.depth_cam, rig.color_cam, rig.color_from_depth);
+  std::mt19937 rng(9);
+  std::vector<std::uint8_t> color(static_cast<std::size_t>(rig.w) * rig.h * 4);
+  for (auto& b : color) b = static_cast<std::uint8_t>(rng());
+  const std::size_t n = rig.depth.size();
+  const auto targets = test_support::HighwayTargetsOfThisCpu();
+  ASSERT_GE(targets.size(), 2u);
+  for (int channels : {1, 3, 4}) {
+    const ColorView cv{color.data(), rig.w, rig.h, channels, static_cast<std::size_t>(rig.w) * channels};
+    const DepthView dv = DepthView::Float32(rig.depth.data(), rig.w, rig.h);
+    std::vector<std::uint8_t> want(n * channels), want_valid(n);
+    const std::size_t want_count = reg.ColorToDepth(dv, cv, want.data(), want_valid.data());
+    EXPECT_GT(want_count, n / 2);
+    for (std::int64_t target : targets) {
+      hwy::SetSupportedTargetsForTest(target);
+      std::vector<std::uint8_t> out(n * channels, 0xAB), valid(n, 0xAB);
+      const std::size_t count = reg.ColorToDepth(dv, cv, out.data(), valid.data());
+      const std::string where = std::string(hwy::TargetName(target)) + " channels " + std::to_string(channels);
+      EXPECT_EQ(count, want_count) << where;
+      EXPECT_TRUE(out == want) << where;
+      EXPECT_TRUE(valid == want_valid) << where;
+    }
+    hwy::SetSupportedTargetsForTest(0);
   }
 }
 

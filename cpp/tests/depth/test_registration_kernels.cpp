@@ -85,14 +85,12 @@ void Reference(const Case& c, float tol, std::vector<std::uint8_t>* out, std::ve
       const std::size_t reach = C == 1 ? 4 : 8;
       fast = fast && (static_cast<std::size_t>(y0) + 1) * c.stride + static_cast<std::size_t>(x0) * C + reach <= c.color.size();
       if (fast) {
-        const float fu = u - fx0, fv = v - fy0;
-        const float w0 = (1 - fu) * (1 - fv), w1 = fu * (1 - fv), w2 = (1 - fu) * fv, w3 = fu * fv;
-        const float inv = 1.0f / (((w0 + w1) + w2) + w3);
+        const int iu = static_cast<int>(16.0f * (u - fx0) + 0.5f), iv = static_cast<int>(16.0f * (v - fy0) + 0.5f);
         const std::uint8_t* p0 = &c.color[static_cast<std::size_t>(y0) * c.stride + static_cast<std::size_t>(x0) * C];
         const std::uint8_t* p1 = p0 + c.stride;
         for (std::size_t ch = 0; ch < C; ++ch) {
-          const float acc = ((w0 * p0[ch] + w1 * p0[C + ch]) + w2 * p1[ch]) + w3 * p1[C + ch];
-          (*out)[i * C + ch] = static_cast<std::uint8_t>(std::min(255.0f, acc * inv + 0.5f));
+          const int top = (16 - iu) * p0[ch] + iu * p0[C + ch], bottom = (16 - iu) * p1[ch] + iu * p1[C + ch];
+          (*out)[i * C + ch] = static_cast<std::uint8_t>((top * (16 - iv) + bottom * iv + 128) >> 8);
         }
         (*valid)[i] = 1;
         continue;
