@@ -67,6 +67,17 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
   const hn::Rebind<std::uint8_t, decltype(di)> d8;     // one byte per lane
   const hn::Repartition<std::uint8_t, decltype(di)> d8x4;  // four bytes per lane
   std::size_t in_rest = 0, coloured = 0;
+  // Appends the lanes of `left` (the vector of samples from index i) to the general path's list, from the
+  // mask's bits. (Highway 1.0's CompressStore copies a 1 KiB table to the stack on every call.)
+  const auto leftovers = [&](const auto& left, std::size_t i) {
+    std::uint8_t bits[(HWY_MAX_BYTES / sizeof(float) + 7) / 8] = {};
+    hn::StoreMaskBits(di, left, bits);
+    for (std::size_t b = 0; b < (n + 7) / 8; ++b) {
+      for (unsigned m = bits[b]; m != 0; m &= m - 1) {
+        rest[in_rest++] = static_cast<std::uint32_t>(i + 8 * b + static_cast<unsigned>(__builtin_ctz(m)));
+      }
+    }
+  };
   // One vector of samples: inputs at su, sv, sz, outputs at o, val; `i` is the first sample's index.
   const auto block = [&](const float* su, const float* sv, const float* sz, std::uint8_t* o, std::uint8_t* val,
                          std::size_t i) {
@@ -77,6 +88,12 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
     const auto inside = hn::And(hn::And(some, hn::And(hn::Ge(fx0, zero), hn::Ge(fy0, zero))),
                                 hn::And(hn::Lt(fx0, last_x), hn::Lt(fy0, last_y)));
     const auto inside_i = hn::RebindMask(di, inside);
+    if (hn::AllFalse(di, inside_i)) {  // holes in the depth image, or all outside the colour view: no reads
+      std::memset(o, 0, n * C);
+      if (val) std::memset(val, 0, n);
+      leftovers(hn::RebindMask(di, some), i);
+      return;
+    }
     const auto x0 = hn::IfThenElseZero(inside_i, hn::ConvertTo(di, fx0));
     const auto y0 = hn::IfThenElseZero(inside_i, hn::ConvertTo(di, fy0));
     const auto at = hn::Add(hn::Mul(y0, width), x0);
@@ -145,15 +162,7 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
     }
     if (val) hn::StoreU(hn::DemoteTo(d8, hn::IfThenElseZero(fast_i, hn::Set(di, 1))), d8, val);
     coloured += hn::CountTrue(di, fast_i);
-    // The few samples left for the general path, from the mask's bits. (Highway 1.0's CompressStore copies a
-    // 1 KiB table to the stack on every call.)
-    std::uint8_t bits[(HWY_MAX_BYTES / sizeof(float) + 7) / 8] = {};
-    hn::StoreMaskBits(di, hn::AndNot(fast_i, hn::RebindMask(di, some)), bits);
-    for (std::size_t b = 0; b < (n + 7) / 8; ++b) {
-      for (unsigned m = bits[b]; m != 0; m &= m - 1) {
-        rest[in_rest++] = static_cast<std::uint32_t>(i + 8 * b + static_cast<unsigned>(__builtin_ctz(m)));
-      }
-    }
+    leftovers(hn::AndNot(fast_i, hn::RebindMask(di, some)), i);
   };
   std::size_t i = 0;
   for (; i + n <= s.count; i += n) block(s.u + i, s.v + i, s.z + i, out + i * C, valid ? valid + i : nullptr, i);
