@@ -285,7 +285,7 @@ Software registration of a depth camera with a colour camera from their models a
 (p_color = R p_depth + t). Tables are built once; each call is one pass over the depth image.
 depth_to_color: depth resampled into the colour camera, z-buffered (foreground wins), no interpolation across
 depth edges, holes stay NaN. color_to_depth: the colour of each depth pixel where the colour camera sees that
-surface (bilinear over the colour pixels showing it), else none.
+surface (bilinear at 1/16 pixel over the colour pixels showing it), else none.
 )doc")
       .def(py::init([](const CameraModel& d, const CameraModel& c, const Rigid3d& pose, double tol, double margin) {
         RegistrationOptions o;

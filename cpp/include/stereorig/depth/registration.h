@@ -9,9 +9,10 @@
 // neighbours, so nothing is smeared across depth edges; colour pixels that no sample reaches (disocclusions,
 // outside the depth camera's view) stay holes (NaN).
 //
-// Colour to depth: each depth sample takes the colour at its projection (bilinear over the colour pixels that
-// see the same surface, i.e. whose z-buffer depth is within `occlusion_tolerance * Z`), and no colour when none
-// does (occluded in the colour camera, or outside its image).
+// Colour to depth: each depth sample takes the colour at its projection (bilinear at 1/16 pixel, in integers,
+// over the colour pixels that see the same surface, i.e. whose z-buffer depth is within
+// `occlusion_tolerance * Z`), and no colour when none does (occluded in the colour camera, or outside its
+// image). Every CPU gives the same bytes.
 //
 // An object holds its tables and scratch buffers; calls on one object are serialized by a mutex (use one object
 // per thread for parallel streams).
