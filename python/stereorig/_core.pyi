@@ -985,7 +985,7 @@ class DepthColorRegistration:
     (p_color = R p_depth + t). Tables are built once; each call is one pass over the depth image.
     depth_to_color: depth resampled into the colour camera, z-buffered (foreground wins), no interpolation across
     depth edges, holes stay NaN. color_to_depth: the colour of each depth pixel where the colour camera sees that
-    surface (bilinear over the colour pixels showing it), else none.
+    surface (bilinear at 1/16 pixel over the colour pixels showing it), else none.
     """
     def __init__(self, depth_camera: CameraModel, color_camera: CameraModel, color_from_depth: Rigid3, *, occlusion_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.02, splat_margin: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
         ...
