@@ -54,7 +54,8 @@ struct DepthColorRegistration::Impl {
   template <typename Model>
   void ProjectAnyRow(const DepthView& depth, int row, float* u, float* v, float* zc, std::int32_t* write_lo,
                      std::int32_t* read_hi_out) const;
-  void SplatRow(const float* zc, const std::int32_t* box, const std::int32_t* pixel, float* out, std::size_t stride) const;
+  void SplatRow(const float* zc, const std::int32_t* box, const std::int32_t* pixel, float* out,
+                std::size_t stride) const;
   template <typename Model>
   void Register(const DepthView& depth, float* out, std::size_t stride, bool keep_projections) const;
   void CheckDepth(const DepthView& depth) const;
@@ -143,7 +144,8 @@ constexpr float kMaxHalfWidth = 8.0f;  // a sample closer than the baseline woul
 // FMA, so both clones round alike and every CPU gives the same projections.
 template <typename Model, typename Raw>
 __attribute__((target_clones("avx2", "default")))
-void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, float* __restrict u, float* __restrict v, float* __restrict zc,
+void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, float* __restrict u,
+                                              float* __restrict v, float* __restrict zc,
                                               std::int32_t* __restrict box, std::int32_t* __restrict pixel,
                                               std::int32_t* write_lo, std::int32_t* read_hi_out) const {
   const Raw* __restrict raw = reinterpret_cast<const Raw*>(depth.Row(row));
@@ -192,8 +194,8 @@ void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, f
     x0[i] = bx0, x1[i] = bx1, y0[i] = by0, y1[i] = by1;
     // Most footprints are one pixel (the colour camera's pixels are about the depth camera's size): its
     // row << 16 | column, so that the splat does no more than a load, a min and a store for it. -1: nothing
-    // to splat; -2: the footprint's box. (No multiply here: baseline x86-64 has no 32-bit vector multiply.)
-    // (Integer tests only, and one select, so that GCC vectorizes it; samples not inside have empty boxes.)
+    // to splat (samples not inside have empty boxes); -2: the footprint's box. Integer tests, one select and no
+    // multiply (baseline x86-64 has no 32-bit vector multiply), so that GCC vectorizes it.
     const std::int32_t nonempty = static_cast<std::int32_t>(bx0 <= bx1) & static_cast<std::int32_t>(by0 <= by1);
     const std::int32_t one = static_cast<std::int32_t>(bx0 == bx1) & static_cast<std::int32_t>(by0 == by1) & by_offset;
     pixel[i] = one ? (by0 << 16) | bx0 : -1 - nonempty;
@@ -297,7 +299,8 @@ bool DepthColorRegistration::Impl::ColorToDepthPipelined(const DepthView& depth,
     if (row < dh) {
       const std::size_t at = static_cast<std::size_t>(row % kRing) * dw;
       std::int32_t write_lo;
-      ProjectAnyRow<Model>(depth, row, pu.data() + at, pv.data() + at, pz.data() + at, &write_lo, &read_hi[row % kRing]);
+      ProjectAnyRow<Model>(depth, row, pu.data() + at, pv.data() + at, pz.data() + at, &write_lo,
+                           &read_hi[row % kRing]);
       if (write_lo <= read_so_far) return false;
       SplatRow(pz.data() + at, bounds.data(), pixels.data(), zbuf.data(), static_cast<std::size_t>(cw));
     }
