@@ -450,7 +450,9 @@ std::size_t DepthColorRegistration::ColorToDepth(const DepthView& depth, const C
   constexpr std::size_t kChunk = 4096;  // a multiple of every vector width: only the last chunk has a tail
   const std::size_t n = static_cast<std::size_t>(m.dw) * m.dh, C = static_cast<std::size_t>(color.channels);
   m.pu.resize(n), m.pv.resize(n), m.pz.resize(n);
-  m.RegisterAny(depth, m.zbuf.data(), m.cw, true);
+  DispatchModel(m.color_cam.model(), [&](auto model) {  // depth already checked above
+    m.Register<decltype(model)>(depth, m.zbuf.data(), m.cw, true);
+  });
   assigned = 0;
   for (std::size_t first = 0; first < n; first += kChunk) {
     assigned += m.SampleAny(color, m.pu.data() + first, m.pv.data() + first, m.pz.data() + first,

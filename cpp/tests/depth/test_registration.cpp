@@ -300,15 +300,21 @@ TEST(Registration, RejectsBadArguments) {
                InvalidArgument);
 }
 
+// Enough random bytes for a colour image of up to 4 channels (1 and 3 channels use its first rows).
+std::vector<std::uint8_t> RandomBytes(std::size_t count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<std::uint8_t> bytes(count);
+  for (auto& b : bytes) b = static_cast<std::uint8_t>(rng());
+  return bytes;
+}
+
 // ColorToDepth's row pipeline (each row sampled a fixed number of rows after its splat) gives the bytes of two
 // full passes: on the rig; on one whose colour camera sits 20 cm lower, where the box's parallax (about 35
 // colour rows against the wall) reaches rows already sampled, so the frame must fall back to two passes (and
 // the next frame starts there); and on a colour camera rolled a quarter turn (depth rows become columns).
 TEST(Registration, ColorToDepthRowPipelineGivesTheBytesOfTwoPasses) {
   const Rig& rig = TheRig();
-  std::mt19937 rng(5);
-  std::vector<std::uint8_t> color(static_cast<std::size_t>(rig.w) * rig.h * 4);
-  for (auto& b : color) b = static_cast<std::uint8_t>(rng());
+  const std::vector<std::uint8_t> color = RandomBytes(static_cast<std::size_t>(rig.w) * rig.h * 4, 5);
   std::vector<std::uint16_t> mm(rig.depth.size());
   for (std::size_t i = 0; i < mm.size(); ++i) mm[i] = static_cast<std::uint16_t>(std::lround(rig.depth[i] * 1000.0));
   const std::vector<Rigid3d> poses = {
@@ -347,9 +353,7 @@ TEST(Registration, ColorToDepthRowPipelineGivesTheBytesOfTwoPasses) {
 TEST(Registration, ColorToDepthGivesTheSameBytesOnEveryHighwayTarget) {
   const Rig& rig = TheRig();
   const DepthColorRegistration reg(rig.depth_cam, rig.color_cam, rig.color_from_depth);
-  std::mt19937 rng(9);
-  std::vector<std::uint8_t> color(static_cast<std::size_t>(rig.w) * rig.h * 4);
-  for (auto& b : color) b = static_cast<std::uint8_t>(rng());
+  const std::vector<std::uint8_t> color = RandomBytes(static_cast<std::size_t>(rig.w) * rig.h * 4, 9);
   const std::size_t n = rig.depth.size();
   const auto targets = test_support::HighwayTargetsOfThisCpu();
   ASSERT_GE(targets.size(), 2u);
