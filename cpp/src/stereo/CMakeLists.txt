@@ -10,6 +10,7 @@ target_sources(stereorig PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/match_common.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sgm.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/block_matcher.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/block_kernels.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/reproject.cpp
 )
 # Internal headers are included as "stereo/..." from cpp/src.

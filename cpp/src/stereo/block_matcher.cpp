@@ -1,7 +1,9 @@
 // Block matcher: sum of absolute differences of 8-bit grey over a square window, then the SGM's own
-// winner-take-all and post-processing. Plain loops (the compiler vectorises the inner ones).
+// winner-take-all and post-processing. The per-row work is one SIMD kernel (block_kernels.cpp).
 #include <algorithm>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "stereo/match_common.h"
 #include "stereo/sgm/kernels.h"
@@ -38,67 +40,47 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
   cv::copyMakeBorder(g8r, pr, r, r, r, r, cv::BORDER_REPLICATE);
   const int pw = w + 2 * r;
 
+  // Reversed right rows for the kernel (rev[pw - 1 - v] = R(v) of padded column v), with zero guards wide
+  // enough for every read: indices min_disparity .. pw - 2 + min_disparity + dp of each row.
+  const int guard = dp + std::abs(o.min_disparity) + 1;
+  cv::Mat reversed(pr.rows, pw + 2 * guard, CV_8UC1, cv::Scalar(0));
+  cv::flip(pr, reversed.colRange(guard, guard + pw), 1);
+
   cv::Mat disparity(h, w, CV_32FC1), confidence(h, w, CV_32FC1);
   // Rows per task: the column sums restart at each task (2r extra rows), so tasks are independent and the
   // result does not depend on the split; about four tasks per thread.
   const int chunk = std::clamp((h + 4 * threads - 1) / (4 * threads), 16, 64);
   stereo_detail::ParallelFor((h + chunk - 1) / chunk, threads, [&](int task) {
-    // Column sums and costs are pixel-major with the disparities contiguous (dp of them, the kernels'
-    // layout), so every inner loop runs over disparities and the compiler vectorises it.
-    std::vector<uint16_t> colsum(static_cast<size_t>(pw) * dp), cost(static_cast<size_t>(w) * dp, 0),
-        total(3 * static_cast<size_t>(dp) + 32), acc(dp);
-    std::vector<uint8_t> right_reversed(pw);
+    // Column sums: pixel-major with the disparities contiguous (dp of them, the kernels' layout).
+    std::vector<uint16_t> colsum(static_cast<size_t>(pw) * dp, 0), acc(dp), tscratch(3 * static_cast<size_t>(dp) + 32);
     std::vector<uint32_t> rscratch(static_cast<size_t>(w) + dp);
     std::vector<sgm::WtaPixel> wta(w);
     std::vector<int16_t> right_best(w);
-    // Adds sign * |L(u) - R(u - s)| of padded row py to the column sums, s = min_disparity + i, for the i
-    // where u - s lies inside the padded row (nothing elsewhere).
-    auto add_row = [&](int py, int sign) {
-      const uint8_t* a = pl.ptr<uint8_t>(py);
-      const uint8_t* b = pr.ptr<uint8_t>(py);
-      uint8_t* rev = right_reversed.data();  // rev[j] = b[pw - 1 - j]: R(u - s) = rev[pw - 1 - u + s]
-      for (int j = 0; j < pw; ++j) rev[j] = b[pw - 1 - j];
-      for (int u = 0; u < pw; ++u) {
-        const int i0 = std::max(0, u - pw + 1 - o.min_disparity), i1 = std::min(d, u - o.min_disparity + 1);
-        if (i0 >= i1) continue;
-        uint16_t* __restrict cs = colsum.data() + static_cast<size_t>(u) * dp;
-        const uint8_t* __restrict rr = rev + (pw - 1 - u + o.min_disparity);  // rr[i] = R(u - s_i)
-        const int au = a[u];
-        if (sign > 0) {
-          for (int i = i0; i < i1; ++i) cs[i] = static_cast<uint16_t>(cs[i] + std::abs(au - rr[i]));
-        } else {
-          for (int i = i0; i < i1; ++i) cs[i] = static_cast<uint16_t>(cs[i] - std::abs(au - rr[i]));
-        }
-      }
+    sgm::BlockRowArgs args{};
+    args.colsum = colsum.data();
+    args.width = w;
+    args.radius = r;
+    args.min_disp = o.min_disparity;
+    args.d = d;
+    args.dp = dp;
+    args.acc = acc.data();
+    args.tscratch = stereo_detail::Align64(tscratch.data());
+    args.rscratch = rscratch.data();
+    auto row = [&](int py, const uint8_t** l, const uint8_t** rr) {
+      *l = pl.ptr<uint8_t>(py);
+      *rr = reversed.ptr<uint8_t>(py) + guard;
     };
     const int y0 = task * chunk, y1 = std::min(h, y0 + chunk);
+    for (int py = y0; py < y0 + 2 * r; ++py) {  // the window's first 2r rows: column sums only
+      row(py, &args.add_left, &args.add_right);
+      k.block_row(args);
+    }
+    args.out = wta.data();
+    args.right_best = right_best.data();
     for (int y = y0; y < y1; ++y) {
-      if (y == y0) {
-        std::fill(colsum.begin(), colsum.end(), 0);
-        for (int py = y; py <= y + 2 * r; ++py) add_row(py, 1);
-      } else {
-        add_row(y - 1, -1);
-        add_row(y + 2 * r, 1);
-      }
-      // Window sums along the row: cost(x) = colsum(x) + ... + colsum(x + 2r), slid one column at a time.
-      uint16_t* __restrict sum = acc.data();
-      std::fill(acc.begin(), acc.end(), 0);
-      for (int u = 0; u < 2 * r; ++u) {
-        const uint16_t* __restrict cs = colsum.data() + static_cast<size_t>(u) * dp;
-        for (int i = 0; i < d; ++i) sum[i] = static_cast<uint16_t>(sum[i] + cs[i]);
-      }
-      for (int x = 0; x < w; ++x) {
-        const uint16_t* __restrict in = colsum.data() + static_cast<size_t>(x + 2 * r) * dp;
-        const uint16_t* __restrict out = colsum.data() + static_cast<size_t>(x) * dp;
-        uint16_t* __restrict c = cost.data() + static_cast<size_t>(x) * dp;
-        for (int i = 0; i < d; ++i) {
-          const uint16_t v = static_cast<uint16_t>(sum[i] + in[i]);
-          c[i] = v;
-          sum[i] = static_cast<uint16_t>(v - out[i]);
-        }
-      }
-      k.wta_row(cost.data(), nullptr, w, o.min_disparity, d, dp, stereo_detail::Align64(total.data()), rscratch.data(),
-                wta.data(), right_best.data());
+      row(y + 2 * r, &args.add_left, &args.add_right);
+      if (y > y0) row(y - 1, &args.sub_left, &args.sub_right);
+      k.block_row(args);
       stereo_detail::FinalizeRow(wta.data(), right_best.data(), w, y, g8l, g8r, o, disparity.ptr<float>(y),
                                  confidence.ptr<float>(y));
     }

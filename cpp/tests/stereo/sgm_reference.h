@@ -1,6 +1,7 @@
 #pragma once
-// A plain scalar implementation of stereorig's SGM, written from the algorithm's definition (no SIMD, no
-// strips, no fused passes, full volumes), for exact comparison with the fast matcher on small images.
+// Plain scalar implementations of stereorig's SGM and block matcher, written from the algorithms' definitions
+// (no SIMD, no strips, no fused passes, full volumes), for exact comparison with the fast matchers on small
+// images. Block matcher: sum of |L - R| over a square window, image borders replicated (on both images).
 // Covers: census (clamped window, neighbour < centre), Hamming cost (census bits where no match is possible),
 // optional intensity term, path aggregation
 //   L_r(p, d) = C(p, d) + min(L_r(p-r, d), L_r(p-r, d±1) + P1, min_k L_r(p-r, k) + P2') - min_k L_r(p-r, k)
@@ -36,6 +37,55 @@ inline float GaussNewtonOffset(const cv::Mat& left, const cv::Mat& right, int x,
     }
   if (den == 0) return NAN;
   return static_cast<float>(-24.0 * static_cast<double>(num) / static_cast<double>(den));
+}
+
+// Winner-take-all and post-processing from a cost volume S (pixel-major, D costs per pixel; costs at
+// impossible disparities are ignored): uniqueness, left-right check, sub-pixel step. NaN = invalid.
+inline cv::Mat ReferenceWinners(const cv::Mat& left, const cv::Mat& right, const StereoMatchOptions& o,
+                                const std::vector<long>& S) {
+  const int w = left.cols, h = left.rows, D = o.num_disparities, dmin = o.min_disparity;
+  auto idx = [&](int x, int y, int d) { return (static_cast<size_t>(y) * w + x) * D + d; };
+  auto possible = [&](int x, int d) { return x - dmin - d >= 0 && x - dmin - d <= w - 1; };
+  const long big = std::numeric_limits<long>::max();
+  cv::Mat out(h, w, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  for (int y = 0; y < h; ++y) {
+    auto T = [&](int x, int d) { return possible(x, d) ? S[idx(x, y, d)] : big; };
+    std::vector<int> rbest(w, -1);
+    for (int xr = 0; xr < w; ++xr) {
+      long m = big;
+      for (int d = 0; d < D; ++d) {
+        const int x = xr + dmin + d;
+        if (x < 0 || x >= w || T(x, d) >= m) continue;
+        m = T(x, d);
+        rbest[xr] = d;
+      }
+    }
+    for (int x = 0; x < w; ++x) {
+      long m = big;
+      int best = -1;
+      for (int d = 0; d < D; ++d)
+        if (T(x, d) < m) m = T(x, d), best = d;
+      if (best < 0) continue;
+      long second = big;
+      for (int d = 0; d < D; ++d)
+        if (std::abs(d - best) > 1) second = std::min(second, T(x, d));
+      if (o.uniqueness > 0 && second != big && second * (1.0 - o.uniqueness) < m) continue;
+      if (o.lr_check >= 0) {
+        const int rb = rbest[x - dmin - best];
+        if (rb < 0 || std::abs(rb - best) > o.lr_check) continue;
+      }
+      float d = static_cast<float>(dmin + best);
+      const long before = best > 0 ? T(x, best - 1) : big, after = best + 1 < D ? T(x, best + 1) : big;
+      if (o.subpixel && before != big && after != big) {
+        const float gn = GaussNewtonOffset(left, right, x, y, dmin + best);
+        const long rise = before + after - 2 * m;
+        if (std::abs(gn) <= 1.f) d += gn;
+        else if (rise > 0) d += 0.5f * static_cast<float>(before - after) / static_cast<float>(rise);
+      }
+      out.at<float>(y, x) = d;
+    }
+  }
+  return out;
 }
 
 // grey: CV_8UC1 left and right. Returns CV_32F, NaN invalid (before speckle filter and filling).
@@ -112,46 +162,27 @@ inline cv::Mat ReferenceSGM(const cv::Mat& left, const cv::Mat& right, const Ste
       }
     }
   }
-  const long big = std::numeric_limits<long>::max();
-  cv::Mat out(h, w, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
-  for (int y = 0; y < h; ++y) {
-    auto T = [&](int x, int d) { return possible(x, d) ? S[idx(x, y, d)] : big; };
-    std::vector<int> rbest(w, -1);
-    for (int xr = 0; xr < w; ++xr) {
-      long m = big;
+  return ReferenceWinners(left, right, o, S);
+}
+
+// grey: CV_8UC1 left and right. Returns CV_32F, NaN invalid (before speckle filter and filling).
+inline cv::Mat ReferenceBlock(const cv::Mat& left, const cv::Mat& right, const StereoBlockOptions& o) {
+  const int w = left.cols, h = left.rows, D = o.num_disparities, dmin = o.min_disparity, r = o.block_size / 2;
+  auto at = [&](const cv::Mat& m, int y, int x) {
+    return static_cast<int>(m.at<uint8_t>(std::clamp(y, 0, h - 1), std::clamp(x, 0, w - 1)));
+  };
+  std::vector<long> S(static_cast<size_t>(w) * h * D, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
       for (int d = 0; d < D; ++d) {
-        const int x = xr + dmin + d;
-        if (x < 0 || x >= w || T(x, d) >= m) continue;
-        m = T(x, d);
-        rbest[xr] = d;
+        const int xr = x - dmin - d;
+        if (xr < 0 || xr > w - 1) continue;  // impossible: never selected
+        long sad = 0;
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) sad += std::abs(at(left, y + dy, x + dx) - at(right, y + dy, xr + dx));
+        S[(static_cast<size_t>(y) * w + x) * D + d] = sad;
       }
-    }
-    for (int x = 0; x < w; ++x) {
-      long m = big;
-      int best = -1;
-      for (int d = 0; d < D; ++d)
-        if (T(x, d) < m) m = T(x, d), best = d;
-      if (best < 0) continue;
-      long second = big;
-      for (int d = 0; d < D; ++d)
-        if (std::abs(d - best) > 1) second = std::min(second, T(x, d));
-      if (o.uniqueness > 0 && second != big && second * (1.0 - o.uniqueness) < m) continue;
-      if (o.lr_check >= 0) {
-        const int rb = rbest[x - dmin - best];
-        if (rb < 0 || std::abs(rb - best) > o.lr_check) continue;
-      }
-      float d = static_cast<float>(dmin + best);
-      const long before = best > 0 ? T(x, best - 1) : big, after = best + 1 < D ? T(x, best + 1) : big;
-      if (o.subpixel && before != big && after != big) {
-        const float gn = GaussNewtonOffset(left, right, x, y, dmin + best);
-        const long rise = before + after - 2 * m;
-        if (std::abs(gn) <= 1.f) d += gn;
-        else if (rise > 0) d += 0.5f * static_cast<float>(before - after) / static_cast<float>(rise);
-      }
-      out.at<float>(y, x) = d;
-    }
-  }
-  return out;
+  return ReferenceWinners(left, right, o, S);
 }
 
 }  // namespace stereorig::reference

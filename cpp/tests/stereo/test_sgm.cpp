@@ -163,6 +163,41 @@ TEST(StereoSGM, StripsAreDeterministicAndCloseToOneStrip) {
   EXPECT_GT(close, 0.98 * whole.total());
 }
 
+TEST(StereoBlockMatcher, MatchesScalarReferenceExactly) {
+  struct Case {
+    int w, h, min_d, num_d, block, threads;
+    bool subpixel;
+    double lr, uniq;
+  };
+  const std::vector<Case> cases = {
+      {41, 23, 0, 16, 9, 1, true, 1.0, 0.05},  {37, 19, -3, 13, 5, 2, true, 1.0, 0.05},
+      {50, 20, 2, 21, 3, 3, true, 0.0, 0.1},   {33, 17, -20, 9, 15, 1, false, -1.0, 0.0},
+      {29, 15, 5, 40, 7, 2, true, 2.0, 0.02},  // more disparities than a band of pixels can use
+      {70, 40, -36, 82, 9, 2, true, 1.0, 0.05},  // the speckle decoder's range: negative and positive
+  };
+  unsigned seed = 11;
+  for (const Case& c : cases) {
+    const auto [left, right] = RandomPair(c.w, c.h, std::max(0, c.min_d), std::max(1, std::min(c.num_d, 8)), seed++);
+    StereoBlockOptions o;
+    o.speckle_size = 0;
+    o.fill = false;
+    o.min_disparity = c.min_d;
+    o.num_disparities = c.num_d;
+    o.block_size = c.block;
+    o.num_threads = c.threads;
+    o.subpixel = c.subpixel;
+    o.lr_check = c.lr;
+    o.uniqueness = c.uniq;
+    const cv::Mat expected = reference::ReferenceBlock(left, right, o);
+    for (const std::string& simd : StereoSimdTargets()) {
+      o.simd = simd;
+      SCOPED_TRACE("case " + std::to_string(seed - 11) + " simd " + simd);
+      EXPECT_TRUE(SameBits(StereoBlockMatcher(o).Compute(left, right), expected));
+    }
+    EXPECT_GT(cv::countNonZero(expected == expected), c.w * c.h / 4);  // the comparison is not all-NaN
+  }
+}
+
 TEST(StereoBlockMatcher, IdenticalForEveryThreadCountAndSimdLevel) {
   const auto [left, right] = RandomPair(160, 90, 0, 20, 7);
   StereoBlockOptions o;

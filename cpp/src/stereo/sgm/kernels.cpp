@@ -11,13 +11,13 @@
 #endif
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/cache_control.h>
-#include <hwy/cache_control.h>
 #include <hwy/highway.h>
 
 #include <algorithm>
 #include <cstring>
 
 #include "stereo/sgm/kernels.h"
+#include "stereo/sgm/lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace stereorig::sgm {
@@ -100,86 +100,6 @@ void CostRow(const uint8_t* const* left, const uint8_t* const* rrev, int nplanes
     if (lo > 0) std::memset(out, invalid_cost, lo);
     if (hi < d - 1) std::memset(out + hi + 1, invalid_cost, d - 1 - hi);
   }
-}
-
-// Min of all u16 lanes: halve down to 128 bits, then one horizontal min (phminposuw on x86).
-template <class D, class V>
-HWY_INLINE uint16_t MinLane(D d, V v) {
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  const hn::Half<D> dh;
-  const hn::Half<decltype(dh)> dq;
-  const auto v256 = hn::Min(hn::LowerHalf(dh, v), hn::UpperHalf(dh, v));
-  const auto v128 = hn::Min(hn::LowerHalf(dq, v256), hn::UpperHalf(dq, v256));
-  return hn::GetLane(hn::MinOfLanes(dq, v128));
-#elif HWY_TARGET == HWY_AVX2
-  const hn::Half<D> dh;
-  return hn::GetLane(hn::MinOfLanes(dh, hn::Min(hn::LowerHalf(dh, v), hn::UpperHalf(dh, v))));
-#else
-  return hn::GetLane(hn::MinOfLanes(d, v));
-#endif
-}
-
-// Portable slides by one lane for targets without a hand-written version: 128-bit vectors (SSE, NEON, emu128)
-// shift bytes across the pair; wider or scalable ones (SVE, RVV) go through memory, since their byte shifts
-// stay inside 128-bit blocks.
-template <class D, class V>
-HWY_INLINE V SlideUpGeneric(D d, V lower, V cur) {
-  using T = hn::TFromD<D>;
-  const size_t n = hn::Lanes(d);
-#if HWY_TARGET != HWY_SCALAR
-  if (n * sizeof(T) == 16) return hn::CombineShiftRightBytes<16 - sizeof(T)>(d, cur, lower);
-#endif
-  alignas(64) T buf[2 * HWY_LANES(T)];
-  hn::StoreU(lower, d, buf);
-  hn::StoreU(cur, d, buf + n);
-  return hn::LoadU(d, buf + n - 1);
-}
-
-template <class D, class V>
-HWY_INLINE V SlideDownGeneric(D d, V cur, V upper) {
-  using T = hn::TFromD<D>;
-  const size_t n = hn::Lanes(d);
-#if HWY_TARGET != HWY_SCALAR
-  if (n * sizeof(T) == 16) return hn::CombineShiftRightBytes<sizeof(T)>(d, upper, cur);
-#endif
-  alignas(64) T buf[2 * HWY_LANES(T)];
-  hn::StoreU(cur, d, buf);
-  hn::StoreU(upper, d, buf + n);
-  return hn::LoadU(d, buf + 1);
-}
-
-// The lanes of `cur` moved up by one, lane 0 taken from the last lane of `lower` (d - 1 neighbours), and down
-// by one with the last lane from lane 0 of `upper` (d + 1 neighbours): computed in registers, because the
-// horizontal path reads the costs it stored one pixel earlier and an unaligned reload of a fresh store stalls.
-template <class D, class V>
-HWY_INLINE V SlideUp1(D d, V lower, V cur) {
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  (void)d;
-  // Two single-uop shuffles (a two-table word permute is three uops on current cores).
-  const __m512i t = _mm512_alignr_epi32(cur.raw, lower.raw, 12);  // each 128-bit block: the one before it
-  return V{_mm512_alignr_epi8(cur.raw, t, 14)};
-#elif HWY_TARGET == HWY_AVX2
-  (void)d;
-  const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
-  return V{_mm256_alignr_epi8(cur.raw, t, 14)};
-#else
-  return SlideUpGeneric(d, lower, cur);
-#endif
-}
-
-template <class D, class V>
-HWY_INLINE V SlideDown1(D d, V cur, V upper) {
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  (void)d;
-  const __m512i t = _mm512_alignr_epi32(upper.raw, cur.raw, 4);  // each 128-bit block: the one after it
-  return V{_mm512_alignr_epi8(t, cur.raw, 2)};
-#elif HWY_TARGET == HWY_AVX2
-  (void)d;
-  const __m256i t = _mm256_permute2x128_si256(cur.raw, upper.raw, 0x21);
-  return V{_mm256_alignr_epi8(t, cur.raw, 2)};
-#else
-  return SlideDownGeneric(d, cur, upper);
-#endif
 }
 
 // Byte versions of the slides (8-bit path costs): cross-block byte shifts by alignr on x86.
@@ -543,33 +463,12 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
   using V = hn::Vec<decltype(d16)>;
   const int n16 = static_cast<int>(hn::Lanes(d16));
   const V vinf = hn::Set(d16, kInf);
-  // Highway's Iota goes through memory (a store-forwarding stall per call): build the index vectors once.
+  // Highway's Iota goes through memory (a store-forwarding stall per call): build the index vector once.
   const V iota16 = hn::Iota(d16, 0);
-  // Right image: index q = d_index - x + width - 1 holds the lowest cost (rcost) and its disparity index
-  // (ridx) of the right pixel xr = x - min_disp - d_index = width - 1 - q - min_disp. Pixel x updates q in
-  // [W-1-x, W-1-x+dp): that window lives in wcost / widx (aligned) and slides down one entry per pixel in
-  // registers; the entry leaving it is final. (Updating in place would reload each fresh store one lane off: a
-  // store-forward stall.) Candidates of a right pixel come in order of increasing index, so a strict "less"
-  // keeps the smallest index on ties. 16-bit costs and indices: twice the lanes of packing them into 32 bits.
-  const size_t nq = static_cast<size_t>(width) + dp;
-  uint16_t* rcost = reinterpret_cast<uint16_t*>(rscratch);
-  uint16_t* ridx = rcost + nq;
-  uint16_t* wcost = tscratch + dp;
-  uint16_t* widx = tscratch + 2 * dp;
-  for (int i = 0; i < dp; i += n16) {
-    hn::StoreU(vinf, d16, wcost + i);
-    hn::StoreU(hn::Zero(d16), d16, widx + i);
-  }
-  rcost[nq - 1] = kInf;  // the one entry no window reaches
+  const RightWta right = StartRightWta(d16, tscratch + dp, rscratch, width, dp);
   for (int x = 0; x < width; ++x) {
-    WtaPixel& o = out[x];
-    // Still-possible range: 0 <= x - min_disp - i <= width - 1.
-    int hi = std::min(d - 1, x - min_disp);
-    int lo = std::max(0, x - min_disp - (width - 1));
-    const bool none = hi < lo;
-    if (none) lo = dp, hi = 0;
+    const PossibleRange range = PossibleAt(x, min_disp, d, width, dp);
     const size_t off = static_cast<size_t>(x) * dp;
-    const V vlo = hn::Set(d16, static_cast<uint16_t>(lo)), vhi = hn::Set(d16, static_cast<uint16_t>(hi));
     V vmin = vinf;
     V lower_c = vinf, lower_i = hn::Zero(d16);
     for (int i = 0; i < dp; i += n16) {
@@ -579,78 +478,22 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
         if (x + kPrefetchPixels < width) hwy::Prefetch(b + off + kPrefetchPixels * static_cast<size_t>(dp) + i);
         v = hn::Add(v, hn::LoadU(d16, b + off + i));
       }
-      if (i < lo || i + n16 - 1 > hi) {  // only chunks reaching outside the possible range need the mask
-        const V idx = hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i)));
-        v = hn::IfThenElse(hn::Or(hn::Lt(idx, vlo), hn::Gt(idx, vhi)), vinf, v);
-      }
+      v = MaskImpossible(d16, v, i, range, iota16);
       hn::StoreU(v, d16, tscratch + i);
       vmin = hn::Min(vmin, v);
-      // The window chunk, slid in registers (pixel x's window starts one entry lower), then updated.
-      const V cur_c = hn::LoadU(d16, wcost + i), cur_i = hn::LoadU(d16, widx + i);
-      const V slid_c = x > 0 ? SlideUp1(d16, lower_c, cur_c) : cur_c;
-      const V slid_i = x > 0 ? SlideUp1(d16, lower_i, cur_i) : cur_i;
-      lower_c = cur_c;
-      lower_i = cur_i;
-      const auto better = hn::Lt(v, slid_c);
-      hn::StoreU(hn::IfThenElse(better, v, slid_c), d16, wcost + i);
-      hn::StoreU(hn::IfThenElse(better, hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i))), slid_i), d16,
-                 widx + i);
+      RightWtaChunk(d16, right, x, i, v, iota16, lower_c, lower_i);
     }
-    // The entry that left the window (old top lane, now the top lane of `lower_*`) is final: store the whole
-    // chunk so that lane lands at W-1-x+dp; the lanes below it are rewritten later by the next pixels.
-    if (x > 0) {
-      hn::StoreU(lower_c, d16, rcost + (width - 1 - x + dp) - (n16 - 1));
-      hn::StoreU(lower_i, d16, ridx + (width - 1 - x + dp) - (n16 - 1));
-    }
-    if (none) {
-      o = WtaPixel{-1, kInf, kInf, kInf, kInf};
-      continue;
-    }
-    const uint16_t m = MinLane(d16, vmin);
-    int best = lo;
-    const V vm = hn::Set(d16, m);
-    for (int i = 0; i < dp; i += n16) {
-      const intptr_t k = hn::FindFirstTrue(d16, hn::Eq(hn::LoadU(d16, tscratch + i), vm));
-      if (k >= 0) {
-        best = i + static_cast<int>(k);
-        break;
-      }
-    }
-    o.best = static_cast<int16_t>(best);
-    o.cost = m;
-    o.before = best > 0 ? tscratch[best - 1] : kInf;
-    o.after = best + 1 < d ? tscratch[best + 1] : kInf;
-    // Second best: lowest cost at |d - best| > 1, masked in registers (only the chunks that hold best - 1 ..
-    // best + 1 need the mask).
-    const int b0 = std::max(0, best - 1), b1 = best + 1;
-    const V vb0 = hn::Set(d16, static_cast<uint16_t>(b0));
-    const V vb1 = hn::Set(d16, static_cast<uint16_t>(b1));
-    V vsec = vinf;
-    for (int i = 0; i < dp; i += n16) {
-      const V t = hn::LoadU(d16, tscratch + i);
-      if (i > b1 || i + n16 - 1 < b0) {
-        vsec = hn::Min(vsec, t);
-        continue;
-      }
-      const V idx = hn::Add(iota16, hn::Set(d16, static_cast<uint16_t>(i)));
-      const auto near = hn::And(hn::Not(hn::Lt(idx, vb0)), hn::Not(hn::Gt(idx, vb1)));
-      vsec = hn::Min(vsec, hn::IfThenElse(near, vinf, t));
-    }
-    o.second = MinLane(d16, vsec);
+    RightWtaRetire(d16, right, x, lower_c, lower_i);
+    LeftWinner(d16, tscratch, vmin, range, d, dp, iota16, out + x);
   }
-  std::copy(wcost, wcost + dp, rcost);  // the last window: q in [0, dp)
-  std::copy(widx, widx + dp, ridx);
-  for (int xr = 0; xr < width; ++xr) {
-    const long qi = static_cast<long>(width) - 1 - xr - min_disp;
-    int16_t best = -1;
-    if (qi >= 0 && qi < static_cast<long>(nq) && rcost[qi] != kInf) best = static_cast<int16_t>(ridx[qi]);
-    right_best[xr] = best;
-  }
+  FinishRightWta(right, min_disp, right_best);
 }
+
+void BlockRow(const BlockRowArgs& args);  // block_kernels.cpp (the same targets)
 
 const Kernels* GetTargetKernels() {
   static const Kernels k = {hwy::TargetName(HWY_TARGET), static_cast<int>(hn::Lanes(hn::ScalableTag<uint8_t>())),
-                            HWY_TARGET != HWY_SCALAR, &CensusRow, &CensusRow8, &CostRow, &PassRows, &WtaRow};
+                            HWY_TARGET != HWY_SCALAR, &CensusRow, &CensusRow8, &CostRow, &PassRows, &WtaRow, &BlockRow};
   return &k;
 }
 

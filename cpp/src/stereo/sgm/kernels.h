@@ -60,6 +60,28 @@ struct WtaPixel {
   uint16_t after;    // cost at best + 1 (kInf if none)
 };
 
+// One row of the block matcher (sum of absolute differences over a (2 radius + 1)^2 window). The column sums
+// colsum[u * dp + i] (padded column u in [0, width + 2 radius), disparity index i in [0, dp)) gain |L - R| of the
+// row entering the window and lose that of the row leaving it (sub_left null: none leaves); then, with out set,
+// the window sums cost(x) = colsum(x) + ... + colsum(x + 2 radius) go straight into the winner-take-all of
+// wta_row (same outputs as wta_row on those costs). Right rows are reversed: R of padded column u - min_disp - i
+// is right[width + 2 radius - 1 + min_disp - u + i], which must be readable for every u and i < dp; entries
+// outside the padded row only reach disparities that are impossible at every pixel, which the winner-take-all
+// masks. Lane arithmetic is 16-bit: (2 radius + 1)^2 * 255 must stay below kInf.
+struct BlockRowArgs {
+  const uint8_t* add_left;   // padded left row entering the window
+  const uint8_t* add_right;  // its right row, reversed (see above)
+  const uint8_t* sub_left;   // the rows leaving it, or null
+  const uint8_t* sub_right;
+  uint16_t* colsum;          // (width + 2 radius) * dp
+  int width, radius, min_disp, d, dp;
+  uint16_t* acc;             // dp entries
+  uint16_t* tscratch;        // 3 * dp entries (64-byte aligned), as wta_row
+  uint32_t* rscratch;        // width + dp entries
+  WtaPixel* out;             // width winners, or null: update the column sums only
+  int16_t* right_best;       // width right winners (with out)
+};
+
 struct Kernels {
   const char* name;
   int lanes8;  // dp must be a multiple of this
@@ -83,6 +105,7 @@ struct Kernels {
   // tscratch: 3 * dp entries (64-byte aligned); rscratch: width + dp entries.
   void (*wta_row)(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d, int dp, uint16_t* tscratch,
                   uint32_t* rscratch, WtaPixel* out, int16_t* right_best);
+  void (*block_row)(const BlockRowArgs& args);
 };
 
 // The kernels of a target: "auto" (the best this CPU runs) or a name of AvailableTargets().
