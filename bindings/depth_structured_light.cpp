@@ -103,7 +103,7 @@ py::object DecodeWith(const SpeckleDecoder& decoder, py::handle ir, py::handle r
   cv::Mat depth, disparity;
   {
     py::gil_scoped_release release;
-    depth = decoder.Decode(i, r, &disparity);
+    depth = decoder.Decode(i, r, return_disparity ? &disparity : nullptr);  // without: depth in place
   }
   if (return_disparity) return py::make_tuple(ToArray(depth), ToArray(disparity));
   return ToArray(depth);

@@ -32,9 +32,8 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
   const int threads = stereo_detail::ThreadCount(o.num_threads);
   const int w = left.cols, h = left.rows, d = o.num_disparities, r = o.block_size / 2;
   const int dp = stereo_detail::RoundUp(d, k.lanes8);
-  const cv::Mat g16l = stereo_detail::ToGrey16(left), g16r = stereo_detail::ToGrey16(right);
-  const int shift = stereo_detail::Grey8Shift(g16l, g16r, left.depth());
-  const cv::Mat g8l = stereo_detail::ToGrey8(g16l, shift), g8r = stereo_detail::ToGrey8(g16r, shift);
+  cv::Mat g8l, g8r;
+  stereo_detail::GreyImages(left, right, &g8l, &g8r);
   cv::Mat pl, pr;
   cv::copyMakeBorder(g8l, pl, r, r, r, r, cv::BORDER_REPLICATE);
   cv::copyMakeBorder(g8r, pr, r, r, r, r, cv::BORDER_REPLICATE);
@@ -46,7 +45,8 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
   cv::Mat reversed(pr.rows, pw + 2 * guard, CV_8UC1, cv::Scalar(0));
   cv::flip(pr, reversed.colRange(guard, guard + pw), 1);
 
-  cv::Mat disparity(h, w, CV_32FC1), confidence(h, w, CV_32FC1);
+  cv::Mat disparity(h, w, CV_32FC1), confidence;
+  if (outputs & kStereoConfidence) confidence.create(h, w, CV_32FC1);
   // Rows per task: the column sums restart at each task (2r extra rows), so tasks are independent and the
   // result does not depend on the split; about four tasks per thread.
   const int chunk = std::clamp((h + 4 * threads - 1) / (4 * threads), 16, 64);
@@ -82,7 +82,7 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
       if (y > y0) row(y - 1, &args.sub_left, &args.sub_right);
       k.block_row(args);
       stereo_detail::FinalizeRow(wta.data(), right_best.data(), w, y, g8l, g8r, o, disparity.ptr<float>(y),
-                                 confidence.ptr<float>(y));
+                                 confidence.empty() ? nullptr : confidence.ptr<float>(y));
     }
   });
   return stereo_detail::FinishResult(disparity, confidence, outputs, o);

@@ -135,7 +135,19 @@ void ParallelFor(int n, int threads, const std::function<void(int)>& fn) {
   if (error) std::rethrow_exception(error);
 }
 
-float RefineSubpixel(const cv::Mat& grey_left, const cv::Mat& grey_right, int x, int y, int disparity) {
+namespace {
+
+// The two sums of the Gauss-Newton step (see RefineSubpixel). They fit 32 bits: |e| <= 255, |g| <= 9180, 15 terms.
+struct SubpixelSums {
+  int num, den;
+};
+
+float SubpixelStep(int num, int den) {
+  if (den == 0) return kNoRefinement;
+  return static_cast<float>(-24.0 * static_cast<double>(num) / static_cast<double>(den));
+}
+
+SubpixelSums ClampedSums(const cv::Mat& grey_left, const cv::Mat& grey_right, int x, int y, int disparity) {
   // One Gauss-Newton step of  min_delta sum_window (L(u) - R(u - disparity - delta))^2  from delta = 0, with
   // the symmetric gradient (L' + R') / 2, which makes the single step accurate to second order:
   //   delta = -sum (L - R) g / sum g^2,  g = (L' + R') / 2  (five-point differences, integer sums).
@@ -175,16 +187,22 @@ float RefineSubpixel(const cv::Mat& grey_left, const cv::Mat& grey_right, int x,
     num += sum_eg;
     den += sum_gg;
   }
+  return SubpixelSums{static_cast<int>(num), static_cast<int>(den)};
+}
+
+}  // namespace
+
+float RefineSubpixel(const cv::Mat& grey_left, const cv::Mat& grey_right, int x, int y, int disparity) {
   // With g = 24 gbar and e = L - R = -gbar delta:  sum e g = -24 gbar^2 delta, sum g g = 576 gbar^2.
-  if (den == 0) return kNoRefinement;
-  return static_cast<float>(-24.0 * static_cast<double>(num) / static_cast<double>(den));
+  const SubpixelSums s = ClampedSums(grey_left, grey_right, x, y, disparity);
+  return SubpixelStep(s.num, s.den);
 }
 
 namespace {
 
 // One row of the sub-pixel window, padded for 8-lane loads: grey values and 24 x the mean five-point gradient
 // at every x, neighbours clamped to the row (equal to RefineSubpixel's unclamped differences wherever
-// x - 2 >= 0 and x + 2 < width, which is all RefineInside reads).
+// x - 2 >= 0 and x + 2 < width, which is all InsideSums reads).
 void WindowRow(const uint8_t* p, int w, int16_t* grey, int16_t* grad) {
   auto at = [&](int u) { return static_cast<int>(p[std::clamp(u, 0, w - 1)]); };
   for (int x = 0; x < w; ++x) grey[x] = p[x];
@@ -200,8 +218,8 @@ constexpr int kWindowRows = 2 * kSubpixelRows + 1;
 // The sub-pixel step of RefineSubpixel for a pixel whose window lies inside both images, from the padded rows
 // of WindowRow: the same integer sums (no overflow in 32 bits: |e| <= 255, |g| <= 4590, 15 terms), so the
 // same result.
-float RefineInside(const int16_t* const* l, const int16_t* const* r, const int16_t* const* gl,
-                   const int16_t* const* gr, int x, int disparity) {
+SubpixelSums InsideSums(const int16_t* const* l, const int16_t* const* r, const int16_t* const* gl,
+                        const int16_t* const* gr, int x, int disparity) {
   static_assert(kSubpixelRadius == 2, "the SSE2 path loads 8 lanes for the 5 columns");
   const int x0 = x - kSubpixelRadius, xr0 = x - disparity - kSubpixelRadius;
   int num, den;
@@ -231,8 +249,7 @@ float RefineInside(const int16_t* const* l, const int16_t* const* r, const int16
       den += g * g;
     }
 #endif
-  if (den == 0) return kNoRefinement;
-  return static_cast<float>(-24.0 * static_cast<double>(num) / static_cast<double>(den));
+  return SubpixelSums{num, den};
 }
 
 }  // namespace
@@ -246,55 +263,76 @@ void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width,
   const int16_t* glrow[kRows];
   const int16_t* grrow[kRows];
   thread_local std::vector<int16_t> window;
+  // Pixels waiting for their sub-pixel step: the divisions run in a loop of their own afterwards, where they
+  // overlap instead of stalling the branchy checks (a third of this function's time before).
+  thread_local std::vector<int> pending, num, den;
+  thread_local std::vector<float> step;
+  if (pending.size() < static_cast<size_t>(width)) {
+    pending.resize(width);
+    num.resize(width);
+    den.resize(width);
+    step.resize(width);
+  }
+  int n = 0;
   bool have_grad = false;
   const int h = grey_left.rows, r = kSubpixelRadius;
+  const double keep_share = 1.0 - o.uniqueness;
   for (int x = 0; x < width; ++x) {
     const sgm::WtaPixel& p = wta[x];
     disparity[x] = kNaN;
-    confidence[x] = 0.f;
+    if (confidence) confidence[x] = 0.f;
     if (p.best < 0) continue;
-    if (o.uniqueness > 0 && p.second != sgm::kInf && p.second * (1.0 - o.uniqueness) < p.cost) continue;
+    if (o.uniqueness > 0 && p.second != sgm::kInf && p.second * keep_share < p.cost) continue;
     if (o.lr_check >= 0) {
       const int xr = x - o.min_disparity - p.best;  // inside the image: best is a possible disparity
       const int rb = right_best[xr];
       if (rb < 0 || std::abs(rb - p.best) > o.lr_check) continue;
     }
     const int whole = o.min_disparity + p.best;
-    float d = static_cast<float>(whole);
-    if (o.subpixel && p.before != sgm::kInf && p.after != sgm::kInf) {
-      float delta;
-      if (x - r - 2 >= 0 && x + r + 2 < width && x - whole - r - 2 >= 0 && x - whole + r + 2 < width) {
-        if (!have_grad) {
-          const size_t stride = static_cast<size_t>(width) + 8;
-          window.resize(4 * kRows * stride);
-          for (int k = 0; k < kRows; ++k) {
-            const int v = std::clamp(y + k - kSubpixelRows, 0, h - 1);
-            int16_t* row = window.data() + 4 * k * stride;
-            WindowRow(grey_left.ptr<uint8_t>(v), width, row, row + stride);
-            WindowRow(grey_right.ptr<uint8_t>(v), width, row + 2 * stride, row + 3 * stride);
-            lrow[k] = row;
-            glrow[k] = row + stride;
-            rrow[k] = row + 2 * stride;
-            grrow[k] = row + 3 * stride;
-          }
-          have_grad = true;
+    disparity[x] = static_cast<float>(whole);
+    if (confidence)
+      confidence[x] = p.second == sgm::kInf ? 1.f
+                                            : static_cast<float>(p.second - p.cost) / static_cast<float>(p.second);
+    if (!o.subpixel || p.before == sgm::kInf || p.after == sgm::kInf) continue;
+    SubpixelSums sums;
+    if (x - r - 2 >= 0 && x + r + 2 < width && x - whole - r - 2 >= 0 && x - whole + r + 2 < width) {
+      if (!have_grad) {
+        const size_t stride = static_cast<size_t>(width) + 8;
+        window.resize(4 * kRows * stride);
+        for (int k = 0; k < kRows; ++k) {
+          const int v = std::clamp(y + k - kSubpixelRows, 0, h - 1);
+          int16_t* row = window.data() + 4 * k * stride;
+          WindowRow(grey_left.ptr<uint8_t>(v), width, row, row + stride);
+          WindowRow(grey_right.ptr<uint8_t>(v), width, row + 2 * stride, row + 3 * stride);
+          lrow[k] = row;
+          glrow[k] = row + stride;
+          rrow[k] = row + 2 * stride;
+          grrow[k] = row + 3 * stride;
         }
-        delta = RefineInside(lrow, rrow, glrow, grrow, x, whole);
-      } else {
-        delta = RefineSubpixel(grey_left, grey_right, x, y, whole);
+        have_grad = true;
       }
-      if (std::abs(delta) <= 1.f) {
-        d += delta;
-      } else {
-        // No usable intensity gradient: parabola through the three costs.
-        const int c0 = p.before, c1 = p.cost, c2 = p.after;
-        const int rise = c0 + c2 - 2 * c1;
-        if (rise > 0) d += 0.5f * static_cast<float>(c0 - c2) / static_cast<float>(rise);
-      }
+      sums = InsideSums(lrow, rrow, glrow, grrow, x, whole);
+    } else {
+      sums = ClampedSums(grey_left, grey_right, x, y, whole);
     }
-    disparity[x] = d;
-    confidence[x] = p.second == sgm::kInf ? 1.f
-                                          : static_cast<float>(p.second - p.cost) / static_cast<float>(p.second);
+    pending[n] = x;
+    num[n] = sums.num;
+    den[n] = sums.den;
+    ++n;
+  }
+  for (int k = 0; k < n; ++k) step[k] = SubpixelStep(num[k], den[k]);
+  for (int k = 0; k < n; ++k) {
+    const int x = pending[k];
+    const float delta = step[k];
+    if (std::abs(delta) <= 1.f) {
+      disparity[x] += delta;
+    } else {
+      // No usable intensity gradient: parabola through the three costs.
+      const sgm::WtaPixel& p = wta[x];
+      const int c0 = p.before, c1 = p.cost, c2 = p.after;
+      const int rise = c0 + c2 - 2 * c1;
+      if (rise > 0) disparity[x] += 0.5f * static_cast<float>(c0 - c2) / static_cast<float>(rise);
+    }
   }
 }
 
@@ -333,6 +371,7 @@ void FilterSpeckles(cv::Mat* disparity, int size, double range, int threads) {
     for (int y = y0; y < y1; ++y) {
       const size_t row = static_cast<size_t>(y) * w;
       int cur = -1;
+      int joined_up = -1;  // the run above last joined to cur: joining it again would change nothing
       for (int x = 0; x < w; ++x) {
         const size_t i = row + x;
         if (std::isnan(d[i])) {
@@ -342,11 +381,15 @@ void FilterSpeckles(cv::Mat* disparity, int size, double range, int threads) {
         if (cur < 0 || !joined(i - 1, i)) {
           cur = static_cast<int>(parent.size());
           parent.push_back(cur);
+          joined_up = -1;
         }
         run[i] = cur;
-        if (y > y0 && run[i - w] >= 0 && joined(i - w, i)) {
-          const int ra = FindRoot(parent, run[i - w]), rb = FindRoot(parent, cur);
+        if (y == y0) continue;
+        const int up = run[i - w];
+        if (up >= 0 && up != joined_up && joined(i - w, i)) {
+          const int ra = FindRoot(parent, up), rb = FindRoot(parent, cur);
           if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+          joined_up = up;
         }
       }
     }
@@ -425,6 +468,21 @@ void FillFromBackground(cv::Mat* disparity, int threads) {
     const int src = up < 0 ? last : last < 0 ? up : (y - up <= last - y ? up : last);
     if (src >= 0) disparity->row(src).copyTo(disparity->row(y));
   }
+}
+
+void GreyImages(const cv::Mat& left, const cv::Mat& right, cv::Mat* grey8_left, cv::Mat* grey8_right,
+                cv::Mat* grey16_left, cv::Mat* grey16_right) {
+  if (left.type() == CV_8UC1 && right.type() == CV_8UC1) {
+    *grey8_left = left;
+    *grey8_right = right;
+    return;
+  }
+  const cv::Mat g16l = ToGrey16(left), g16r = ToGrey16(right);
+  const int shift = Grey8Shift(g16l, g16r, left.depth());
+  *grey8_left = ToGrey8(g16l, shift);
+  *grey8_right = ToGrey8(g16r, shift);
+  if (grey16_left && left.depth() == CV_16U) *grey16_left = g16l;
+  if (grey16_right && right.depth() == CV_16U) *grey16_right = g16r;
 }
 
 StereoResult FinishResult(cv::Mat disparity, cv::Mat confidence, int outputs, const StereoMatchOptions& o) {

@@ -22,6 +22,10 @@ cv::Mat ToGrey16(const cv::Mat& image);
 // The bit shift that brings both grey images into 8 bits (0 for 8-bit input).
 int Grey8Shift(const cv::Mat& grey16_left, const cv::Mat& grey16_right, int depth);
 cv::Mat ToGrey8(const cv::Mat& grey16, int shift);
+// The 8-bit grey images the matchers work on (ToGrey8 with Grey8Shift); a CV_8UC1 input is used as it is, no
+// copy. With grey16_* given, also the 16-bit grey images of 16-bit inputs (left empty for 8-bit ones).
+void GreyImages(const cv::Mat& left, const cv::Mat& right, cv::Mat* grey8_left, cv::Mat* grey8_right,
+                cv::Mat* grey16_left = nullptr, cv::Mat* grey16_right = nullptr);
 
 int ThreadCount(int requested);
 // Runs fn(i) for i in [0, n) on up to `threads` threads. Each i must write its own outputs only, so the result
@@ -34,7 +38,7 @@ constexpr int kSubpixelRadius = 2;  // columns each side
 constexpr int kSubpixelRows = 1;    // rows each side
 constexpr float kNoRefinement = 1e9f;
 float RefineSubpixel(const cv::Mat& grey_left, const cv::Mat& grey_right, int x, int y, int disparity);
-// Disparity and confidence of row y from its winner-take-all (invalid = NaN / 0): uniqueness, left-right
+// Disparity and confidence (null: not wanted) of row y from its winner-take-all (invalid = NaN / 0): uniqueness, left-right
 // check, then sub-pixel: RefineSubpixel when it moves by at most 1 px, else a parabola through the costs.
 void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width, int y, const cv::Mat& grey_left,
                  const cv::Mat& grey_right, const StereoMatchOptions& o, float* disparity, float* confidence);

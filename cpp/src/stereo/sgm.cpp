@@ -194,7 +194,7 @@ class Pass {
       c_.k->wta_row(Sum(0), row_out, w, c_.o->min_disparity, c_.d, dp, stereo_detail::Align64(tscratch_.data()),
                     rscratch_.data(), wta_.data(), right_best_.data());
       stereo_detail::FinalizeRow(wta_.data(), right_best_.data(), w, y, c_.grey8_left, c_.grey8_right, *c_.o,
-                                 disparity->ptr<float>(y), confidence->ptr<float>(y));
+                                 disparity->ptr<float>(y), confidence->empty() ? nullptr : confidence->ptr<float>(y));
     }
   }
 
@@ -267,10 +267,8 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
   c.invalid_cost = static_cast<uint8_t>(nbits + (o.intensity_truncation * o.intensity_weight) / 16);
   c.plane_stride = RoundUp(c.width, 64) + 64;
 
-  const cv::Mat g16l = stereo_detail::ToGrey16(left), g16r = stereo_detail::ToGrey16(right);
-  const int shift = stereo_detail::Grey8Shift(g16l, g16r, left.depth());
-  c.grey8_left = stereo_detail::ToGrey8(g16l, shift);
-  c.grey8_right = stereo_detail::ToGrey8(g16r, shift);
+  cv::Mat g16l, g16r;  // 16-bit inputs only
+  stereo_detail::GreyImages(left, right, &c.grey8_left, &c.grey8_right, &g16l, &g16r);
   c.pad_mask.assign(c.dp, 0);
   for (int i = c.d; i < c.dp; ++i) c.pad_mask[i] = sgm::kInf;
   c.p2_lut.resize(256);
@@ -379,7 +377,8 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
     paths_b = sgm::kPathLeft | sgm::kPathVert;
   }
 
-  cv::Mat disparity(c.height, c.width, CV_32FC1), confidence(c.height, c.width, CV_32FC1);
+  cv::Mat disparity(c.height, c.width, CV_32FC1), confidence;  // confidence only when asked for
+  if (outputs & kStereoConfidence) confidence.create(c.height, c.width, CV_32FC1);
   const std::vector<sgm::Strip> strips = sgm::PlanStrips(c.width, c.height, c.d, o.strip_rows);
   size_t max_rows = 0;
   for (const auto& s : strips) max_rows = std::max<size_t>(max_rows, s.end - s.begin);

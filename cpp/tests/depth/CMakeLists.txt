@@ -14,3 +14,6 @@ target_link_libraries(test_registration_kernels PRIVATE hwy::hwy)
 # general path).
 target_include_directories(test_registration PRIVATE ${PROJECT_SOURCE_DIR}/cpp/tests)
 target_link_libraries(test_registration PRIVATE hwy::hwy)
+# The decoder's contrast normalization (an internal function, so the internal headers too).
+stereorig_add_test(test_local_contrast)
+target_include_directories(test_local_contrast PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)

@@ -5,3 +5,6 @@ stereorig_add_test(test_reproject)
 stereorig_add_test(test_rectify)
 stereorig_add_test(test_epipolar)
 stereorig_add_test(test_triangulate)
+# The shared post-processing (an internal header, so cpp/src on the include path).
+stereorig_add_test(test_speckle_filter)
+target_include_directories(test_speckle_filter PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)

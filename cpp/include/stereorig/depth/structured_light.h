@@ -80,6 +80,8 @@ class SpeckleDecoder {
   struct ReferenceCache;
   std::shared_ptr<ReferenceCache> reference_cache_;
   cv::Mat NormalizedReference(const cv::Mat& reference, double eps) const;
+  // The matcher's thread count (0 = one per hardware thread), which the normalization uses too.
+  int MatcherThreads() const;
 };
 
 // One-off decoding (builds a SpeckleDecoder).

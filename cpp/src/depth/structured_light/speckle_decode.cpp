@@ -3,9 +3,11 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <thread>
 #include <opencv2/imgproc.hpp>
 
 #include "stereorig/core/error.h"
+#include "depth/structured_light/local_contrast.h"
 #include "stereorig/depth/structured_light.h"
 
 namespace stereorig {
@@ -20,24 +22,6 @@ void CheckGeometry(const StructuredLightGeometry& g) {
 void CheckRange(double z_min, double z_max) {
   Require(std::isfinite(z_min) && z_min > 0.0, "z_min", "expected a positive nearest depth in metres");
   Require(!std::isnan(z_max) && z_max > z_min, "z_max", "expected a farthest depth greater than z_min");
-}
-
-// Local contrast normalization, (I - local mean) / (local std + eps) mapped to 8 bits: the IR image and the
-// reference differ by a gain (albedo, falloff, exposure) and an offset (ambient light) that SAD costs and the
-// matchers' intensity-based sub-pixel step would otherwise read as disparity error. Flat regions (shadows
-// lit only by ambient light) stay flat, so the matchers' uniqueness check leaves them unmatched.
-cv::Mat NormalizeContrast(const cv::Mat& image, int window, double eps) {
-  // OpenCV's vectorized per-element operations (the scalar loop this replaces cost ~10 ms per VGA image).
-  cv::Mat f, mean, mean_sq, sd, out;
-  image.convertTo(f, CV_32F);
-  const cv::Size k(window, window);
-  cv::boxFilter(f, mean, CV_32F, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
-  cv::boxFilter(f.mul(f), mean_sq, CV_32F, k, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
-  cv::max(mean_sq - mean.mul(mean), 0.0, sd);
-  cv::sqrt(sd, sd);
-  cv::divide(f - mean, sd + eps, f, 40.0);
-  f.convertTo(out, CV_8U, 1.0, 128.0);  // saturating, rounded
-  return out;
 }
 
 }  // namespace
@@ -62,23 +46,27 @@ void SpeckleDisparityRange(const StructuredLightGeometry& g, double z_min, doubl
   *num_disparities = static_cast<int>(hi - lo) + 1;
 }
 
+namespace {
+// Depth of one row of disparities (d and z may be the same row): 1/Z = 1/Z0 + d/(f b), NaN outside
+// [z_min, z_max] or where d is NaN.
+void DepthRow(const float* d, float* z, int n, const StructuredLightGeometry& g, double z_min, double z_max) {
+  const double inv_z0 = 1.0 / g.z0, inv_fb = 1.0 / (g.focal * g.baseline);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int x = 0; x < n; ++x) {
+    const double inv = inv_z0 + d[x] * inv_fb;  // NaN stays NaN
+    const double zz = 1.0 / inv;
+    z[x] = inv > 0.0 && zz >= z_min && zz <= z_max ? static_cast<float>(zz) : nan;
+  }
+}
+}  // namespace
+
 cv::Mat SpeckleDepthFromDisparity(const cv::Mat& disparity, const StructuredLightGeometry& g, double z_min,
                                   double z_max) {
   CheckGeometry(g);
   CheckRange(z_min, z_max);
   Require(disparity.type() == CV_32FC1, "disparity", "expected a CV_32FC1 disparity image");
   cv::Mat depth(disparity.size(), CV_32FC1);
-  const double inv_z0 = 1.0 / g.z0, inv_fb = 1.0 / (g.focal * g.baseline);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int y = 0; y < disparity.rows; ++y) {
-    const float* d = disparity.ptr<float>(y);
-    float* z = depth.ptr<float>(y);
-    for (int x = 0; x < disparity.cols; ++x) {
-      const double inv = inv_z0 + d[x] * inv_fb;  // NaN stays NaN
-      const double zz = 1.0 / inv;
-      z[x] = inv > 0.0 && zz >= z_min && zz <= z_max ? static_cast<float>(zz) : nan;
-    }
-  }
+  for (int y = 0; y < disparity.rows; ++y) DepthRow(disparity.ptr<float>(y), depth.ptr<float>(y), disparity.cols, g, z_min, z_max);
   return depth;
 }
 
@@ -140,12 +128,14 @@ cv::Mat SpeckleDecoder::Decode(const cv::Mat& ir, const cv::Mat& reference, cv::
   cv::Mat a = ir, b = reference;
   if (options_.normalize_window > 0) {
     const double eps = options_.normalize_eps * (ir.depth() == CV_16U ? 256.0 : 1.0);
-    a = NormalizeContrast(ir, options_.normalize_window, eps);
+    a = speckle_detail::NormalizeContrast(ir, options_.normalize_window, eps, MatcherThreads());
     b = NormalizedReference(reference, eps);
   }
-  const cv::Mat d = block_ ? block_->Compute(a, b) : sgm_->Compute(a, b);
-  if (disparity) *disparity = d;
-  return SpeckleDepthFromDisparity(d, geometry_, options_.z_min, options_.z_max);
+  cv::Mat d = block_ ? block_->Compute(a, b) : sgm_->Compute(a, b);
+  if (disparity) return SpeckleDepthFromDisparity(*disparity = d, geometry_, options_.z_min, options_.z_max);
+  // Nobody else holds the matcher's fresh disparity image: it becomes the depth image in place.
+  for (int y = 0; y < d.rows; ++y) DepthRow(d.ptr<float>(y), d.ptr<float>(y), d.cols, geometry_, options_.z_min, options_.z_max);
+  return d;
 }
 
 // The reference is the same image frame after frame: normalized once, reused while its pixels are unchanged
@@ -162,9 +152,14 @@ cv::Mat SpeckleDecoder::NormalizedReference(const cv::Mat& reference, double eps
                     cv::norm(c.raw, reference, cv::NORM_INF) == 0;
   if (!same) {
     c.raw = reference.clone();
-    c.normalized = NormalizeContrast(reference, options_.normalize_window, eps);
+    c.normalized = speckle_detail::NormalizeContrast(reference, options_.normalize_window, eps, MatcherThreads());
   }
   return c.normalized;
+}
+
+int SpeckleDecoder::MatcherThreads() const {
+  const int n = options_.method == SpeckleMatcher::kBlock ? options_.block.num_threads : options_.sgm.num_threads;
+  return n > 0 ? n : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 cv::Mat DecodeSpeckle(const cv::Mat& ir, const cv::Mat& reference, const StructuredLightGeometry& geometry,
