@@ -217,6 +217,9 @@ def test_bad_input_names_the_argument(kinect):
         sl.decode_speckle(reference, reference, z_min=2.0, z_max=1.0)
     with pytest.raises(ValueError, match="b"):
         sl.decode_speckle(reference, reference, b=0.0)
+    for window in (4, 1, 183):
+        with pytest.raises(ValueError, match="normalize_window"):
+            sl.SpeckleDecoder(normalize_window=window)
     with pytest.raises(ValueError, match="normal"):
         sl.Scene().add_plane([0, 0, 0], 1.0)
     with pytest.raises(ValueError, match="size"):

@@ -273,27 +273,33 @@ void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width,
     den.resize(width);
     step.resize(width);
   }
+  // Options and buffers in locals: the int stores below could otherwise alias them, forcing reloads.
+  int* const pend = pending.data();
+  int* const nums = num.data();
+  int* const dens = den.data();
+  const int min_d = o.min_disparity;
+  const bool unique_check = o.uniqueness > 0, lr = o.lr_check >= 0, subpixel = o.subpixel;
+  const double keep_share = 1.0 - o.uniqueness, lr_max = o.lr_check;
   int n = 0;
   bool have_grad = false;
   const int h = grey_left.rows, r = kSubpixelRadius;
-  const double keep_share = 1.0 - o.uniqueness;
   for (int x = 0; x < width; ++x) {
     const sgm::WtaPixel& p = wta[x];
     disparity[x] = kNaN;
     if (confidence) confidence[x] = 0.f;
     if (p.best < 0) continue;
-    if (o.uniqueness > 0 && p.second != sgm::kInf && p.second * keep_share < p.cost) continue;
-    if (o.lr_check >= 0) {
-      const int xr = x - o.min_disparity - p.best;  // inside the image: best is a possible disparity
+    if (unique_check && p.second != sgm::kInf && p.second * keep_share < p.cost) continue;
+    if (lr) {
+      const int xr = x - min_d - p.best;  // inside the image: best is a possible disparity
       const int rb = right_best[xr];
-      if (rb < 0 || std::abs(rb - p.best) > o.lr_check) continue;
+      if (rb < 0 || std::abs(rb - p.best) > lr_max) continue;
     }
-    const int whole = o.min_disparity + p.best;
+    const int whole = min_d + p.best;
     disparity[x] = static_cast<float>(whole);
     if (confidence)
       confidence[x] = p.second == sgm::kInf ? 1.f
                                             : static_cast<float>(p.second - p.cost) / static_cast<float>(p.second);
-    if (!o.subpixel || p.before == sgm::kInf || p.after == sgm::kInf) continue;
+    if (!subpixel || p.before == sgm::kInf || p.after == sgm::kInf) continue;
     SubpixelSums sums;
     if (x - r - 2 >= 0 && x + r + 2 < width && x - whole - r - 2 >= 0 && x - whole + r + 2 < width) {
       if (!have_grad) {
@@ -315,15 +321,16 @@ void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width,
     } else {
       sums = ClampedSums(grey_left, grey_right, x, y, whole);
     }
-    pending[n] = x;
-    num[n] = sums.num;
-    den[n] = sums.den;
+    pend[n] = x;
+    nums[n] = sums.num;
+    dens[n] = sums.den;
     ++n;
   }
-  for (int k = 0; k < n; ++k) step[k] = SubpixelStep(num[k], den[k]);
+  float* const steps = step.data();
+  for (int k = 0; k < n; ++k) steps[k] = SubpixelStep(nums[k], dens[k]);
   for (int k = 0; k < n; ++k) {
-    const int x = pending[k];
-    const float delta = step[k];
+    const int x = pend[k];
+    const float delta = steps[k];
     if (std::abs(delta) <= 1.f) {
       disparity[x] += delta;
     } else {

@@ -46,7 +46,7 @@ struct SpeckleDecodeOptions {
   double z_min = 0.5;
   double z_max = 5.0;
   // Local contrast normalization of both images before matching, (I - mean) / (std + normalize_eps) over
-  // normalize_window x normalize_window (odd; 0 = off): makes the match insensitive to albedo, falloff and
+  // normalize_window x normalize_window (odd, 3..181; 0 = off): makes the match insensitive to albedo, falloff and
   // ambient light, which differ between the scene and the reference plane. normalize_eps in 8-bit DN.
   int normalize_window = 15;
   double normalize_eps = 2.0;

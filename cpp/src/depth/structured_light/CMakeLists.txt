@@ -8,7 +8,9 @@ target_sources(stereorig PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/local_contrast.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/kinect_raw.cpp
 )
-# sqrt without errno, so the per-pixel step vectorizes (its argument is never negative).
+# The per-pixel step vectorizes only without errno for sqrt (its argument is never negative) and without
+# assuming trapping floating-point exceptions (none are enabled): the same IEEE results either way.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/local_contrast.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/local_contrast.cpp TARGET_DIRECTORY stereorig
+                              PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 endif()

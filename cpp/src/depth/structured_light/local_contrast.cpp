@@ -19,13 +19,13 @@ int Reflect(int i, int n) {
   return i;
 }
 
-// Sum: accumulator of I (window * max I fits 32 bits for 16-bit input up to 255 x 255 windows);
-// SumSq: of I^2 (64 bits for 16-bit input).
+// Window sums of I in int32 (65535 * 181^2 < 2^31) and of I^2 in SumSq: int32 for 8-bit input
+// (255^2 * 181^2 < 2^31), int64 for 16-bit input. Signed, so they convert to float in one SSE2 instruction.
 template <typename T, typename SumSq>
 void NormalizeRows(const cv::Mat& image, int window, float eps, int y0, int y1, cv::Mat* out) {
   const int w = image.cols, h = image.rows, r = window / 2;
   const float inv_n = 1.0f / static_cast<float>(window * window);
-  std::vector<uint32_t> col(w, 0), pre(w + 2 * r + 1);
+  std::vector<int32_t> col(w, 0), pre(w + 2 * r + 1);
   std::vector<SumSq> col_sq(w, 0), pre_sq(w + 2 * r + 1);
   std::vector<int> xs(w + 2 * r);  // reflected column of each padded column
   for (int j = 0; j < w + 2 * r; ++j) xs[j] = Reflect(j - r, w);
@@ -44,7 +44,6 @@ void NormalizeRows(const cv::Mat& image, int window, float eps, int y0, int y1, 
     }
   };
   for (int y = y0 - r; y < y0 + r; ++y) add_row(y, 1);
-  std::vector<float> mean(w), sd(w);
   for (int y = y0; y < y1; ++y) {
     add_row(y + r, 1);
     // Window sums along the row from prefix sums over the reflected, padded row of column sums.
@@ -54,18 +53,16 @@ void NormalizeRows(const cv::Mat& image, int window, float eps, int y0, int y1, 
       pre[j + 1] = pre[j] + col[xs[j]];
       pre_sq[j + 1] = pre_sq[j] + col_sq[xs[j]];
     }
-    for (int x = 0; x < w; ++x) {
-      const float m = static_cast<float>(pre[x + window] - pre[x]) * inv_n;
-      const float m2 = static_cast<float>(pre_sq[x + window] - pre_sq[x]) * inv_n;
-      mean[x] = m;
-      sd[x] = std::sqrt(std::max(m2 - m * m, 0.0f)) + eps;
-    }
+    // One loop the compiler vectorizes (with the flags in CMakeLists.txt).
     const T* p = image.ptr<T>(y);
     uint8_t* o = out->ptr<uint8_t>(y);
     for (int x = 0; x < w; ++x) {
-      const float v = std::min(std::max((static_cast<float>(p[x]) - mean[x]) * 40.0f / sd[x] + 128.0f, 0.0f), 255.0f);
+      const float m = static_cast<float>(pre[x + window] - pre[x]) * inv_n;
+      const float m2 = static_cast<float>(pre_sq[x + window] - pre_sq[x]) * inv_n;
+      const float sd = std::sqrt(std::max(m2 - m * m, 0.0f)) + eps;
+      const float v = std::min(std::max((static_cast<float>(p[x]) - m) * 40.0f / sd + 128.0f, 0.0f), 255.0f);
       // Round to nearest, ties to even (as cvRound): adding and removing 1.5 * 2^23 leaves no fraction bits.
-      o[x] = static_cast<uint8_t>((v + 12582912.0f) - 12582912.0f);
+      o[x] = static_cast<uint8_t>(static_cast<int32_t>((v + 12582912.0f) - 12582912.0f));
     }
     add_row(y - r, -1);
   }
@@ -75,16 +72,16 @@ void NormalizeRows(const cv::Mat& image, int window, float eps, int y0, int y1, 
 
 cv::Mat NormalizeContrast(const cv::Mat& image, int window, double eps, int num_threads) {
   CV_Assert(image.type() == CV_8UC1 || image.type() == CV_16UC1);
-  CV_Assert(window >= 1 && window % 2 == 1 && window <= 255);
+  CV_Assert(window >= 1 && window % 2 == 1 && window <= kMaxContrastWindow);
   cv::Mat out(image.size(), CV_8UC1);
   const int bands = std::max(1, std::min(num_threads, image.rows / 64));
   auto band = [&](int b) {
     const int y0 = static_cast<int>(static_cast<long>(image.rows) * b / bands);
     const int y1 = static_cast<int>(static_cast<long>(image.rows) * (b + 1) / bands);
     if (image.depth() == CV_8U)
-      NormalizeRows<uint8_t, uint32_t>(image, window, static_cast<float>(eps), y0, y1, &out);
+      NormalizeRows<uint8_t, int32_t>(image, window, static_cast<float>(eps), y0, y1, &out);
     else
-      NormalizeRows<uint16_t, uint64_t>(image, window, static_cast<float>(eps), y0, y1, &out);
+      NormalizeRows<uint16_t, int64_t>(image, window, static_cast<float>(eps), y0, y1, &out);
   };
   std::vector<std::thread> pool;
   for (int b = 1; b < bands; ++b) pool.emplace_back(band, b);
