@@ -2,8 +2,7 @@
 // simulated IR / reference pairs (Kinect-like VGA, f = 580 px, b = 7.5 cm, z0 = 1 m), same threads:
 // per scene RMS depth error against the ray caster's truth, the model sigma_Z = Z^2 sigma_d / (f b) with
 // sigma_d measured on a calibration scene (tilted plane at 2.5 m, other seeds), density on reachable pixels,
-// and decode time (median ms, fps, and process CPU ms per decode: CPU / threads estimates the wall time on
-// free cores). Two more rows decode only the Kinect's nominal range 0.8..4 m (fewer disparities).   bench_structured_light [--threads N] [--min-time SECONDS]
+// and decode time (median wall ms and its fps, and process CPU ms per decode over all threads). Two more rows decode only the Kinect's nominal range 0.8..4 m (fewer disparities).   bench_structured_light [--threads N] [--min-time SECONDS]
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
@@ -139,6 +138,7 @@ int main(int argc, char** argv) {
   }
   std::printf("(rms on the box scene excludes a 5-px band around depth and shadow edges; density counts all "
               "reachable pixels up to 5 m, so the 0.8-4m rows leave the plane's far half at 4 m as holes by design; "
-              "fps on 2 free cores ~ 1000 * threads / cpu ms)\n");
+              "ms and fps: median wall time per decode on the given threads; cpu ms: process CPU time per decode, all "
+              "threads)\n");
   return 0;
 }

@@ -102,37 +102,6 @@ void CostRow(const uint8_t* const* left, const uint8_t* const* rrev, int nplanes
   }
 }
 
-// Byte versions of the slides (8-bit path costs): cross-block byte shifts by alignr on x86.
-template <class D, class V>
-HWY_INLINE V SlideUp1x8(D d, V lower, V cur) {
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  (void)d;
-  const __m512i t = _mm512_alignr_epi32(cur.raw, lower.raw, 12);  // each 128-bit block: the one before it
-  return V{_mm512_alignr_epi8(cur.raw, t, 15)};
-#elif HWY_TARGET == HWY_AVX2
-  (void)d;
-  const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
-  return V{_mm256_alignr_epi8(cur.raw, t, 15)};
-#else
-  return SlideUpGeneric(d, lower, cur);
-#endif
-}
-
-template <class D, class V>
-HWY_INLINE V SlideDown1x8(D d, V cur, V upper) {
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  (void)d;
-  const __m512i t = _mm512_alignr_epi32(upper.raw, cur.raw, 4);  // each 128-bit block: the one after it
-  return V{_mm512_alignr_epi8(t, cur.raw, 1)};
-#elif HWY_TARGET == HWY_AVX2
-  (void)d;
-  const __m256i t = _mm256_permute2x128_si256(cur.raw, upper.raw, 0x21);
-  return V{_mm256_alignr_epi8(t, cur.raw, 1)};
-#else
-  return SlideDownGeneric(d, cur, upper);
-#endif
-}
-
 // Min of all u8 lanes (not on the scalar target): halve to 128 bits, pair bytes, then MinLane of u16.
 template <class D, class V>
 HWY_INLINE uint16_t MinLane8(D d, V v) {
@@ -261,8 +230,8 @@ HWY_INLINE void FusedStep(const uint8_t* c, const T* const* prev, const uint16_t
     {
       V lm, lp;
       if constexpr (sizeof(T) == 1) {
-        lm = SlideUp1x8(dt, h_lower, h_cur);
-        lp = SlideDown1x8(dt, h_cur, h_upper);
+        lm = SlideUp1(dt, h_lower, h_cur);
+        lp = SlideDown1(dt, h_cur, h_upper);
       } else {
         lm = SlideUp1(dt, h_lower, h_cur);
         lp = SlideDown1(dt, h_cur, h_upper);

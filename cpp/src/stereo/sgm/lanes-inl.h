@@ -70,36 +70,42 @@ HWY_INLINE V SlideDownGeneric(D d, V cur, V upper) {
 // The lanes of `cur` moved up by one, lane 0 taken from the last lane of `lower` (d - 1 neighbours), and down
 // by one with the last lane from lane 0 of `upper` (d + 1 neighbours): computed in registers, because the
 // horizontal path reads the costs it stored one pixel earlier and an unaligned reload of a fresh store stalls.
+// For 16-bit and 8-bit lanes: cross-block byte shifts by alignr on x86.
 template <class D, class V>
 HWY_INLINE V SlideUp1(D d, V lower, V cur) {
+  constexpr int kShift = 16 - static_cast<int>(sizeof(hn::TFromD<D>));
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   (void)d;
   // Two single-uop shuffles (a two-table word permute is three uops on current cores).
   const __m512i t = _mm512_alignr_epi32(cur.raw, lower.raw, 12);  // each 128-bit block: the one before it
-  return V{_mm512_alignr_epi8(cur.raw, t, 14)};
+  return V{_mm512_alignr_epi8(cur.raw, t, kShift)};
 #elif HWY_TARGET == HWY_AVX2
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(lower.raw, cur.raw, 0x21);
-  return V{_mm256_alignr_epi8(cur.raw, t, 14)};
+  return V{_mm256_alignr_epi8(cur.raw, t, kShift)};
 #else
+  (void)kShift;
   return SlideUpGeneric(d, lower, cur);
 #endif
 }
 
 template <class D, class V>
 HWY_INLINE V SlideDown1(D d, V cur, V upper) {
+  constexpr int kShift = static_cast<int>(sizeof(hn::TFromD<D>));
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   (void)d;
   const __m512i t = _mm512_alignr_epi32(upper.raw, cur.raw, 4);  // each 128-bit block: the one after it
-  return V{_mm512_alignr_epi8(t, cur.raw, 2)};
+  return V{_mm512_alignr_epi8(t, cur.raw, kShift)};
 #elif HWY_TARGET == HWY_AVX2
   (void)d;
   const __m256i t = _mm256_permute2x128_si256(cur.raw, upper.raw, 0x21);
-  return V{_mm256_alignr_epi8(t, cur.raw, 2)};
+  return V{_mm256_alignr_epi8(t, cur.raw, kShift)};
 #else
+  (void)kShift;
   return SlideDownGeneric(d, cur, upper);
 #endif
 }
+
 // ---- Row winner-take-all ----
 // Disparity indices of pixel x that stay possible (0 <= x - min_disp - i <= width - 1): [lo, hi], or none.
 struct PossibleRange {
