@@ -2,7 +2,9 @@
 // simulated IR / reference pairs (Kinect-like VGA, f = 580 px, b = 7.5 cm, z0 = 1 m), same threads:
 // per scene RMS depth error against the ray caster's truth, the model sigma_Z = Z^2 sigma_d / (f b) with
 // sigma_d measured on a calibration scene (tilted plane at 2.5 m, other seeds), density on reachable pixels,
-// and decode time (median wall ms and its fps, and process CPU ms per decode over all threads). Two more rows decode only the Kinect's nominal range 0.8..4 m (fewer disparities).   bench_structured_light [--threads N] [--min-time SECONDS]
+// and decode time (median wall ms and its fps, and process CPU ms per decode over all threads). Two more rows
+// decode only the Kinect's nominal range 0.8..4 m (fewer disparities).
+//   bench_structured_light [--threads N] [--min-time SECONDS]
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 

@@ -15,8 +15,6 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
-#include <cstring>
-
 #include "stereo/sgm/kernels.h"
 #include "stereo/sgm/lanes-inl.h"
 

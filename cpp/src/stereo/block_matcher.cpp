@@ -52,7 +52,8 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
   const int chunk = std::clamp((h + 4 * threads - 1) / (4 * threads), 16, 64);
   stereo_detail::ParallelFor((h + chunk - 1) / chunk, threads, [&](int task) {
     // Column sums: pixel-major with the disparities contiguous (dp of them, the kernels' layout).
-    std::vector<uint16_t> colsum(static_cast<size_t>(pw) * dp, 0), acc(dp), tscratch(3 * static_cast<size_t>(dp) + 32);
+    std::vector<uint16_t> colsum(static_cast<size_t>(pw) * dp, 0), acc(dp);
+    std::vector<uint16_t> tscratch(3 * static_cast<size_t>(dp) + 32);
     std::vector<uint32_t> rscratch(static_cast<size_t>(w) + dp);
     std::vector<sgm::WtaPixel> wta(w);
     std::vector<int16_t> right_best(w);

@@ -137,7 +137,7 @@ void ParallelFor(int n, int threads, const std::function<void(int)>& fn) {
 
 namespace {
 
-// The two sums of the Gauss-Newton step (see RefineSubpixel). They fit 32 bits: |e| <= 255, |g| <= 9180, 15 terms.
+// The two sums of the Gauss-Newton step (see RefineSubpixel). They fit 32 bits: |e| <= 255, |g| <= 4590, 15 terms.
 struct SubpixelSums {
   int num, den;
 };

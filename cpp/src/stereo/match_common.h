@@ -38,8 +38,9 @@ constexpr int kSubpixelRadius = 2;  // columns each side
 constexpr int kSubpixelRows = 1;    // rows each side
 constexpr float kNoRefinement = 1e9f;
 float RefineSubpixel(const cv::Mat& grey_left, const cv::Mat& grey_right, int x, int y, int disparity);
-// Disparity and confidence (null: not wanted) of row y from its winner-take-all (invalid = NaN / 0): uniqueness, left-right
-// check, then sub-pixel: RefineSubpixel when it moves by at most 1 px, else a parabola through the costs.
+// Disparity and confidence (null: not wanted) of row y from its winner-take-all (invalid = NaN / 0):
+// uniqueness, left-right check, then sub-pixel: RefineSubpixel when it moves by at most 1 px, else a parabola
+// through the costs.
 void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width, int y, const cv::Mat& grey_left,
                  const cv::Mat& grey_right, const StereoMatchOptions& o, float* disparity, float* confidence);
 // Speckle filter, hole filling and the optional outputs, from the row results.

@@ -6,8 +6,8 @@
 #include <thread>
 #include <opencv2/imgproc.hpp>
 
-#include "stereorig/core/error.h"
 #include "depth/structured_light/local_contrast.h"
+#include "stereorig/core/error.h"
 #include "stereorig/depth/structured_light.h"
 
 namespace stereorig {
@@ -66,7 +66,8 @@ cv::Mat SpeckleDepthFromDisparity(const cv::Mat& disparity, const StructuredLigh
   CheckRange(z_min, z_max);
   Require(disparity.type() == CV_32FC1, "disparity", "expected a CV_32FC1 disparity image");
   cv::Mat depth(disparity.size(), CV_32FC1);
-  for (int y = 0; y < disparity.rows; ++y) DepthRow(disparity.ptr<float>(y), depth.ptr<float>(y), disparity.cols, g, z_min, z_max);
+  for (int y = 0; y < disparity.rows; ++y)
+    DepthRow(disparity.ptr<float>(y), depth.ptr<float>(y), disparity.cols, g, z_min, z_max);
   return depth;
 }
 
@@ -138,7 +139,8 @@ cv::Mat SpeckleDecoder::Decode(const cv::Mat& ir, const cv::Mat& reference, cv::
   cv::Mat d = block_ ? block_->Compute(a, b) : sgm_->Compute(a, b);
   if (disparity) return SpeckleDepthFromDisparity(*disparity = d, geometry_, options_.z_min, options_.z_max);
   // Nobody else holds the matcher's fresh disparity image: it becomes the depth image in place.
-  for (int y = 0; y < d.rows; ++y) DepthRow(d.ptr<float>(y), d.ptr<float>(y), d.cols, geometry_, options_.z_min, options_.z_max);
+  for (int y = 0; y < d.rows; ++y)
+    DepthRow(d.ptr<float>(y), d.ptr<float>(y), d.cols, geometry_, options_.z_min, options_.z_max);
   return d;
 }
 
