@@ -78,6 +78,18 @@ std::pair<cv::Mat, cv::Mat> RandomPair(int w, int h, int lo, int range, unsigned
   return {To8U(left + noise), To8U(tex)};
 }
 
+// Every SIMD target of Matcher with options o gives exactly `expected` (which must have values to compare).
+template <typename Matcher, typename Options>
+void ExpectEveryTargetGives(Options o, const cv::Mat& left, const cv::Mat& right, const cv::Mat& expected,
+                            const std::string& label) {
+  for (const std::string& simd : StereoSimdTargets()) {
+    o.simd = simd;
+    SCOPED_TRACE(label + " simd " + simd);
+    EXPECT_TRUE(SameBits(Matcher(o).Compute(left, right), expected));
+  }
+  EXPECT_GT(cv::countNonZero(expected == expected), left.cols * left.rows / 4);  // the comparison is not all-NaN
+}
+
 StereoSGMOptions SmallOptions() {
   StereoSGMOptions o;
   o.speckle_size = 0;
@@ -110,13 +122,8 @@ TEST(StereoSGM, MatchesScalarReferenceExactly) {
     o.subpixel = c.subpixel;
     o.lr_check = c.lr;
     o.uniqueness = c.uniq;
-    const cv::Mat expected = reference::ReferenceSGM(left, right, o);
-    for (const std::string& simd : StereoSimdTargets()) {
-      o.simd = simd;
-      SCOPED_TRACE("case " + std::to_string(seed - 1) + " simd " + simd);
-      EXPECT_TRUE(SameBits(StereoSGM(o).Compute(left, right), expected));
-    }
-    EXPECT_GT(cv::countNonZero(expected == expected), c.w * c.h / 4);  // the comparison is not all-NaN
+    ExpectEveryTargetGives<StereoSGM>(o, left, right, reference::ReferenceSGM(left, right, o),
+                                      "case " + std::to_string(seed - 1));
   }
 }
 
@@ -188,13 +195,8 @@ TEST(StereoBlockMatcher, MatchesScalarReferenceExactly) {
     o.subpixel = c.subpixel;
     o.lr_check = c.lr;
     o.uniqueness = c.uniq;
-    const cv::Mat expected = reference::ReferenceBlock(left, right, o);
-    for (const std::string& simd : StereoSimdTargets()) {
-      o.simd = simd;
-      SCOPED_TRACE("case " + std::to_string(seed - 11) + " simd " + simd);
-      EXPECT_TRUE(SameBits(StereoBlockMatcher(o).Compute(left, right), expected));
-    }
-    EXPECT_GT(cv::countNonZero(expected == expected), c.w * c.h / 4);  // the comparison is not all-NaN
+    ExpectEveryTargetGives<StereoBlockMatcher>(o, left, right, reference::ReferenceBlock(left, right, o),
+                                               "case " + std::to_string(seed - 11));
   }
 }
 

@@ -80,7 +80,7 @@ class SpeckleDecoder {
   struct ReferenceCache;
   std::shared_ptr<ReferenceCache> reference_cache_;
   cv::Mat NormalizedReference(const cv::Mat& reference, double eps) const;
-  // The matcher's thread count (0 = one per hardware thread), which the normalization uses too.
+  // The matcher's num_threads option (0 = one per hardware thread), which the normalization uses too.
   int MatcherThreads() const;
 };
 

@@ -6,8 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <thread>
 #include <vector>
+
+#include "depth/structured_light/parallel_rows.h"
 
 namespace stereorig::speckle_detail {
 namespace {
@@ -74,19 +75,13 @@ cv::Mat NormalizeContrast(const cv::Mat& image, int window, double eps, int num_
   CV_Assert(image.type() == CV_8UC1 || image.type() == CV_16UC1);
   CV_Assert(window >= 1 && window % 2 == 1 && window <= kMaxContrastWindow);
   cv::Mat out(image.size(), CV_8UC1);
-  const int bands = std::max(1, std::min(num_threads, image.rows / 64));
-  auto band = [&](int b) {
-    const int y0 = static_cast<int>(static_cast<long>(image.rows) * b / bands);
-    const int y1 = static_cast<int>(static_cast<long>(image.rows) * (b + 1) / bands);
+  // 64-row bands: each restarts its column sums (window - 1 extra rows of additions, a few per cent).
+  ParallelRows(image.rows, num_threads, [&](int y0, int y1) {
     if (image.depth() == CV_8U)
       NormalizeRows<uint8_t, int32_t>(image, window, static_cast<float>(eps), y0, y1, &out);
     else
       NormalizeRows<uint16_t, int64_t>(image, window, static_cast<float>(eps), y0, y1, &out);
-  };
-  std::vector<std::thread> pool;
-  for (int b = 1; b < bands; ++b) pool.emplace_back(band, b);
-  band(0);
-  for (auto& t : pool) t.join();
+  }, 64);
   return out;
 }
 

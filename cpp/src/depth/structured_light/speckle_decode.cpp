@@ -3,7 +3,6 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <thread>
 #include <opencv2/imgproc.hpp>
 
 #include "depth/structured_light/local_contrast.h"
@@ -164,8 +163,7 @@ cv::Mat SpeckleDecoder::NormalizedReference(const cv::Mat& reference, double eps
 }
 
 int SpeckleDecoder::MatcherThreads() const {
-  const int n = options_.method == SpeckleMatcher::kBlock ? options_.block.num_threads : options_.sgm.num_threads;
-  return n > 0 ? n : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return options_.method == SpeckleMatcher::kBlock ? options_.block.num_threads : options_.sgm.num_threads;
 }
 
 cv::Mat DecodeSpeckle(const cv::Mat& ir, const cv::Mat& reference, const StructuredLightGeometry& geometry,
