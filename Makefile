@@ -11,7 +11,7 @@ export CCACHE_DIR ?= $(CURDIR)/build/ccache
 # (build/standalone) then reuses the wheel build's objects (build/wheel) instead of compiling the library again.
 export CCACHE_BASEDIR ?= $(CURDIR)
 
-.PHONY: deps venv build test test-cpp test-python test-examples test-stubs test-asan test-hardware test-v4l2 test-ros demo bench clean
+.PHONY: deps venv lint format build test test-cpp test-python test-examples test-stubs test-asan test-hardware test-v4l2 test-ros demo bench clean
 
 deps:
 	./scripts/install-deps.sh
@@ -22,7 +22,7 @@ $(VENV)/.stamp: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install -q --upgrade pip
 	$(VPY) -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy \
-	  pytest hypothesis pyyaml mypy pybind11-stubgen matplotlib
+	  pytest hypothesis pyyaml mypy pybind11-stubgen matplotlib "ruff==0.17.8" "clang-format==23.1.5"
 	touch $@
 
 venv: deps $(VENV)/.stamp
@@ -31,7 +31,20 @@ build: venv
 	$(VPY) -m pip install -q --no-build-isolation --no-deps \
 	  -C build-dir=$(BUILD) -C cmake.define.STEREORIG_BUILD_TESTS=ON .
 
-test: build test-cpp test-python test-examples test-stubs test-asan test-v4l2 test-ros
+# Style first: a slip fails in seconds, before anything compiles. `make format` applies the same rules.
+CXX_SOURCES = $(shell find cpp bindings examples -name '*.cpp' -o -name '*.h')
+PY_PATHS := python tests benchmarks scripts examples
+lint: venv
+	$(VENV)/bin/clang-format --dry-run -Werror $(CXX_SOURCES)
+	$(VENV)/bin/ruff check -q $(PY_PATHS)
+	$(VENV)/bin/ruff format -q --check $(PY_PATHS)
+
+format: venv
+	$(VENV)/bin/clang-format -i $(CXX_SOURCES)
+	$(VENV)/bin/ruff check -q --fix $(PY_PATHS)
+	$(VENV)/bin/ruff format -q $(PY_PATHS)
+
+test: lint build test-cpp test-python test-examples test-stubs test-asan test-v4l2 test-ros
 	@echo "make test: all suites passed"
 
 test-cpp: build

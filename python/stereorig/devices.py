@@ -47,7 +47,7 @@ def list_devices() -> List[DeviceInfo]:
     return list(_list_devices())
 
 
-def open(uri: str, **options: OptionValue) -> Device:  # noqa: A001 - stereorig.open, like gzip.open
+def open(uri: str, **options: OptionValue) -> Device:  # stereorig.open, like gzip.open
     """Opens a device by URI: ``openni2://`` (the first device), ``openni2://<device uri>``,
     ``openni2:///path/file.oni`` (options ``speed=1.0`` real time, ``0`` as fast as possible; ``loop=True``),
     ``freenect://0``, ``playback:///path/DIR`` (``speed``, ``loop``), ``stereo://`` with ``left=URI, right=URI``
