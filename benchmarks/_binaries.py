@@ -1,4 +1,5 @@
 """Where the C++ benchmark binaries are: the `make build` tree first, else the newest other build/*/ tree."""
+
 from __future__ import annotations
 
 import sys
@@ -12,8 +13,11 @@ def find_binary(name: str) -> Path:
     default = REPO / "build" / "wheel" / "cpp" / "benchmarks" / name
     if default.is_file():
         return default
-    others = sorted((p for p in (REPO / "build").glob(f"*/cpp/benchmarks/{name}") if p.is_file()),
-                    key=lambda p: p.stat().st_mtime, reverse=True)
+    others = sorted(
+        (p for p in (REPO / "build").glob(f"*/cpp/benchmarks/{name}") if p.is_file()),
+        key=lambda p: p.stat().st_mtime,
+        reverse=True,
+    )
     if not others:
         sys.exit(f"{name} not found: run `make build` first")
     return others[0]

@@ -10,6 +10,7 @@ python_table(): the same decoding through the Python API (stereorig.structured_l
 model sigma_Z, ratio, density, and the Python-level decode time.
 The binary is looked up like the other benchmarks (first argument, $STEREORIG_BENCH_STRUCTURED_LIGHT, build trees).
 """
+
 from __future__ import annotations
 
 import sys
@@ -20,8 +21,9 @@ from _binaries import run_passthrough  # benchmarks/ is on sys.path when a scrip
 
 def decode_table(argv: list[str] | None = None) -> int:
     """The C++ table (ours vs OpenCV); returns the binary's exit status."""
-    return run_passthrough("bench_structured_light", "STEREORIG_BENCH_STRUCTURED_LIGHT",
-                           list(argv or []), __doc__ or "")
+    return run_passthrough(
+        "bench_structured_light", "STEREORIG_BENCH_STRUCTURED_LIGHT", list(argv or []), __doc__ or ""
+    )
 
 
 def python_table(threads: int = 2, repeats: int = 10) -> None:
@@ -42,7 +44,9 @@ def python_table(threads: int = 2, repeats: int = 10) -> None:
     def reach(frame: sl.SpeckleFrame) -> np.ndarray:
         with np.errstate(invalid="ignore"):
             xr = np.arange(frame.depth.shape[1])[None, :] - sl.speckle_disparity_from_depth(frame.depth, f, b, z0)
-            return frame.lit & (frame.depth >= 0.5) & (frame.depth <= 5.0) & (xr >= 0) & (xr <= frame.depth.shape[1] - 1)
+            return (
+                frame.lit & (frame.depth >= 0.5) & (frame.depth <= 5.0) & (xr >= 0) & (xr <= frame.depth.shape[1] - 1)
+            )
 
     print(f"# stereorig.structured_light from Python, VGA, {threads} threads")
     print(f"{'method':7} {'Z [m]':>5} {'rms [m]':>9} {'model [m]':>9} {'ratio':>6} {'density':>8} {'ms':>7} {'fps':>6}")
@@ -52,8 +56,17 @@ def python_table(threads: int = 2, repeats: int = 10) -> None:
         decoder = sl.SpeckleDecoder(f, b, z0, method=method, num_threads=threads)
         depth = decoder.decode(frame.ir, sl.reference_image(cal, z0))
         m = reach(frame) & np.isfinite(depth)
-        sigma_d = float(np.sqrt(np.mean((sl.speckle_disparity_from_depth(depth[m], f, b, z0)
-                                         - sl.speckle_disparity_from_depth(frame.depth[m], f, b, z0)) ** 2)))
+        sigma_d = float(
+            np.sqrt(
+                np.mean(
+                    (
+                        sl.speckle_disparity_from_depth(depth[m], f, b, z0)
+                        - sl.speckle_disparity_from_depth(frame.depth[m], f, b, z0)
+                    )
+                    ** 2
+                )
+            )
+        )
         projector = sl.SpeckleProjector(seed=7)
         reference = sl.reference_image(projector, z0)
         for z in (1.0, 2.0, 3.0, 4.0):
@@ -69,8 +82,10 @@ def python_table(threads: int = 2, repeats: int = 10) -> None:
             ok = r & np.isfinite(depth)
             rms = float(np.sqrt(np.mean((depth[ok] - frame.depth[ok]) ** 2)))
             model = float(np.sqrt(np.mean((frame.depth[ok] ** 2 * sigma_d / (f * b)) ** 2)))
-            print(f"{method:7} {z:5.1f} {rms:9.5f} {model:9.5f} {rms / model:6.3f} {ok.sum() / r.sum():8.4f} "
-                  f"{ms:7.2f} {1e3 / ms:6.1f}")
+            print(
+                f"{method:7} {z:5.1f} {rms:9.5f} {model:9.5f} {rms / model:6.3f} {ok.sum() / r.sum():8.4f} "
+                f"{ms:7.2f} {1e3 / ms:6.1f}"
+            )
         print(f"{method:7} sigma_d (calibration scene, 2.5 m) = {sigma_d:.4f} px")
 
 

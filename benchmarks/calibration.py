@@ -8,6 +8,7 @@ stereorig.calibrate (our detection and refinement, board-plane pass, Ceres solve
 Speed: the solve alone on OpenCV's own (11,11) corners, cv::calibrateCamera vs stereorig::CalibrateCamera, both in
 the C++ process of bench_calibration (built with the C++ tests); 50 and 500 synthetic views.
 """
+
 from __future__ import annotations
 
 import glob
@@ -46,8 +47,11 @@ def main() -> int:
         rows = [
             ("OpenCV sample: cornerSubPix (11,11)", base, cpp[f"{side}.opencv_worst"]),
             ("OpenCV best fixed window: cornerSubPix (7,7)", cpp[f"{side}7.opencv_rms"], cpp[f"{side}7.opencv_worst"]),
-            (f"stereorig.calibrate ({ms:.0f} ms, {len(ours.rejected)} rejected)", ours.rms,
-             float(ours.per_view_rms.max())),
+            (
+                f"stereorig.calibrate ({ms:.0f} ms, {len(ours.rejected)} rejected)",
+                ours.rms,
+                float(ours.per_view_rms.max()),
+            ),
         ]
         for name, rms, worst in rows:
             print(f"{side:<6} {name:<44} {rms:>8.4f} {worst:>11.4f} {rms / base:>16.2f}x")
@@ -59,8 +63,10 @@ def main() -> int:
         diff = abs(cpp[f"{name}.opencv_rms"] - cpp[f"{name}.ours_rms"])
         speed = f"{cv_ms / our_ms:>8.1f}x" if cv_ms == cv_ms else f"{'n/a':>9}"
         cvs = f"{cv_ms:>10.2f}" if cv_ms == cv_ms else f"{'(skipped)':>10}"
-        print(f"{name:<14} {int(cpp[name + '.views']):>5} {cvs} {our_ms:>9.2f} {speed} "
-              f"{(f'{diff:.2e}' if diff == diff else 'n/a'):>14}")
+        print(
+            f"{name:<14} {int(cpp[name + '.views']):>5} {cvs} {our_ms:>9.2f} {speed} "
+            f"{(f'{diff:.2e}' if diff == diff else 'n/a'):>14}"
+        )
     print("(OpenCV's dense Levenberg-Marquardt is cubic in the views: 500 views would take minutes, so it is skipped.)")
     return 0
 

@@ -11,6 +11,7 @@ libOpenNI2, loaded from a private driver tree) and a 300-set .oni recording of i
 The `openni` package comes from PyPI into build/bench-site on first use. Targets (issue 6): under 1 ms of Python
 overhead per frame set, zero drops.
 """
+
 from __future__ import annotations
 
 import json
@@ -33,8 +34,9 @@ PEER_SITE = REPO / "build" / "bench-site"
 def peer_site() -> Path:
     """A private site with the `openni` package (installed once from PyPI)."""
     if not (PEER_SITE / "openni").is_dir():
-        subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--target", str(PEER_SITE), "openni==2.3.0"],
-                       check=True)
+        subprocess.run(
+            [sys.executable, "-m", "pip", "install", "-q", "--target", str(PEER_SITE), "openni==2.3.0"], check=True
+        )
     return PEER_SITE
 
 
@@ -60,8 +62,12 @@ def live(uri: str) -> Dict[str, Any]:
         stats = cam.stats
     gaps = sum(b - a - 1 for a, b in zip(indices, indices[1:]))
     ms = np.array(delays) * 1e3
-    return dict(fps=(LIVE_SETS - 1) / elapsed,
-                dropped=stats.dropped + gaps, median_ms=float(np.median(ms)), p99_ms=float(np.percentile(ms, 99)))
+    return dict(
+        fps=(LIVE_SETS - 1) / elapsed,
+        dropped=stats.dropped + gaps,
+        median_ms=float(np.median(ms)),
+        p99_ms=float(np.percentile(ms, 99)),
+    )
 
 
 def record(uri: str, path: str) -> None:
@@ -132,8 +138,13 @@ print("RESULT " + json.dumps(best))
 
 def peer_playback(tree: str, path: str) -> Dict[str, Any]:
     code = PEER.format(site=str(peer_site()), tree=tree, path=path)
-    proc = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
-                          timeout=300, env=os.environ.copy())
+    proc = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=os.environ.copy(),
+    )
     lines = [line for line in proc.stdout.splitlines() if line.startswith("RESULT ")]
     if proc.returncode != 0 or not lines:
         raise RuntimeError(f"the openni package's loop failed: {proc.stderr.strip()[-400:]}")
@@ -143,8 +154,9 @@ def peer_playback(tree: str, path: str) -> Dict[str, Any]:
 def cpp_playback(path: str) -> Dict[str, Any]:
     best = None
     for _ in range(3):
-        out = subprocess.run([str(find_binary("bench_devices")), f"openni2://{path}?speed=0"], check=True,
-                             capture_output=True, text=True).stdout
+        out = subprocess.run(
+            [str(find_binary("bench_devices")), f"openni2://{path}?speed=0"], check=True, capture_output=True, text=True
+        ).stdout
         v = dict(line.split(" ", 1) for line in out.splitlines())
         r = dict(sets=int(v["sets"]), seconds=float(v["seconds"]), dropped=int(v["dropped"]))
         if best is None or r["seconds"] / r["sets"] < best["seconds"] / best["sets"]:
@@ -170,8 +182,10 @@ def main() -> int:
     print("Depth-camera frame delivery: stereorig virtual camera through Debian's OpenNI2, 640x480 depth + RGB")
     lv = live(uri)
     print(f"\n1. live at 30 fps, {LIVE_SETS} sets (stereorig)")
-    print(f"   {lv['fps']:.1f} sets/s, {lv['dropped']} dropped, arrival -> numpy arrays in Python: "
-          f"median {lv['median_ms']:.3f} ms, p99 {lv['p99_ms']:.3f} ms")
+    print(
+        f"   {lv['fps']:.1f} sets/s, {lv['dropped']} dropped, arrival -> numpy arrays in Python: "
+        f"median {lv['median_ms']:.3f} ms, p99 {lv['p99_ms']:.3f} ms"
+    )
 
     record(uri, path)
     cpp, ours = cpp_playback(path), ours_playback(path)

@@ -15,6 +15,7 @@ other stopped, so neither steals the other's cores. Median and 90th percentile o
 Our nodes run as `python -m stereorig.ros.<module>` with this interpreter: the installed stereorig must contain
 stereorig.ros (`make build`), or PYTHONPATH must point at a tree that does.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -51,8 +52,9 @@ class Latencies:
 
         self._cond = threading.Condition()
         self.seen: dict[str, dict[Any, float]] = {t: {} for t in topics}
-        self._subscribers = [rospy.Subscriber(t, m, self._callback(t), queue_size=5, buff_size=1 << 24)
-                             for t, m in topics.items()]
+        self._subscribers = [
+            rospy.Subscriber(t, m, self._callback(t), queue_size=5, buff_size=1 << 24) for t, m in topics.items()
+        ]
 
     def _callback(self, topic: str) -> Callable[[Any], None]:
         def store(msg: Any) -> None:
@@ -60,6 +62,7 @@ class Latencies:
             with self._cond:
                 self.seen[topic][msg.header.stamp] = now - msg.header.stamp.to_sec()
                 self._cond.notify_all()
+
         return store
 
     def wait(self, stamp: Any, timeout: float) -> bool:
@@ -71,8 +74,16 @@ class Latencies:
             subscriber.unregister()
 
 
-def run_node(command: list[str], namespace: str, env: dict[str, str], logs: Path, outputs: dict[str, Any],
-             send: Callable[[Any], None], frames: int, warmup: int) -> dict[str, npt.NDArray[np.float64]]:
+def run_node(
+    command: list[str],
+    namespace: str,
+    env: dict[str, str],
+    logs: Path,
+    outputs: dict[str, Any],
+    send: Callable[[Any], None],
+    frames: int,
+    warmup: int,
+) -> dict[str, npt.NDArray[np.float64]]:
     """Starts a node, sends frames one at a time, returns the latencies (s) per output after the warm-up."""
     import rospy
 
@@ -97,15 +108,16 @@ def run_node(command: list[str], namespace: str, env: dict[str, str], logs: Path
             if not latencies.wait(stamp, 30.0):
                 sys.exit(f"{namespace}: a frame took over 30 s")
             stamps.append(stamp)
-        return {topic.rsplit(f"/{namespace}/", 1)[1]: np.array([latencies.seen[topic][s] for s in stamps[warmup:]])
-                for topic in latencies.seen}
+        return {
+            topic.rsplit(f"/{namespace}/", 1)[1]: np.array([latencies.seen[topic][s] for s in stamps[warmup:]])
+            for topic in latencies.seen
+        }
     finally:
         latencies.close()
         stop(process)
 
 
-def mono_sender(namespace: str, images: list[npt.NDArray[Any]], camera: stereorig.CameraModel
-                ) -> Callable[[Any], None]:
+def mono_sender(namespace: str, images: list[npt.NDArray[Any]], camera: stereorig.CameraModel) -> Callable[[Any], None]:
     import rospy
     from sensor_msgs.msg import CameraInfo, Image
 
@@ -121,6 +133,7 @@ def mono_sender(namespace: str, images: list[npt.NDArray[Any]], camera: stereori
         count[0] += 1
         info_pub.publish(info)
         image_pub.publish(image)
+
     return send
 
 
@@ -133,8 +146,11 @@ def stereo_sender(namespace: str, left: npt.NDArray[Any], right: npt.NDArray[Any
     height, width = left.shape[:2]
     K = np.array([[float(width), 0.0, width / 2.0], [0.0, float(width), height / 2.0], [0.0, 0.0, 1.0]])
     P = {"left": np.hstack([K, np.zeros((3, 1))]), "right": np.hstack([K, [[-width * BASELINE], [0.0], [0.0]]])}
-    pubs = {(side, kind): rospy.Publisher(f"/{namespace}/{side}/{kind}", msg_type, queue_size=2)
-            for side in ("left", "right") for kind, msg_type in (("image_raw", Image), ("camera_info", CameraInfo))}
+    pubs = {
+        (side, kind): rospy.Publisher(f"/{namespace}/{side}/{kind}", msg_type, queue_size=2)
+        for side in ("left", "right")
+        for kind, msg_type in (("image_raw", Image), ("camera_info", CameraInfo))
+    }
 
     def send(stamp: Any) -> None:
         for side, image in (("left", left), ("right", right)):
@@ -142,6 +158,7 @@ def stereo_sender(namespace: str, left: npt.NDArray[Any], right: npt.NDArray[Any
             info = camera_model_to_camera_info(camera, frame_id="stereo_optical", stamp=stamp)
             pubs[(side, "camera_info")].publish(info)
             pubs[(side, "image_raw")].publish(numpy_to_image(image, "rgb8", header=info.header))
+
     return send
 
 
@@ -194,24 +211,33 @@ def measure(env: dict[str, str], root: Path, frames: int, warmup: int) -> int:
     rospy.set_param("/theirs_stereo/stereo_image_proc/min_disparity", 0)
     rospy.set_param("/ours_stereo/stereorig_stereo/num_disparities", NUM_DISPARITIES)
     results: dict[str, dict[str, npt.NDArray[np.float64]]] = {}
-    cases = [("ours_undistort", python + ["stereorig.ros.undistort_node"], {"image_rect": Image}),
-             ("theirs_undistort", [IMAGE_PROC], {"image_rect": Image}),
-             ("ours_stereo", python + ["stereorig.ros.stereo_node"], {"disparity": DisparityImage,
-                                                                      "points2": PointCloud2}),
-             ("theirs_stereo", [STEREO_IMAGE_PROC], {"disparity": DisparityImage, "points2": PointCloud2})]
+    cases = [
+        ("ours_undistort", python + ["stereorig.ros.undistort_node"], {"image_rect": Image}),
+        ("theirs_undistort", [IMAGE_PROC], {"image_rect": Image}),
+        ("ours_stereo", python + ["stereorig.ros.stereo_node"], {"disparity": DisparityImage, "points2": PointCloud2}),
+        ("theirs_stereo", [STEREO_IMAGE_PROC], {"disparity": DisparityImage, "points2": PointCloud2}),
+    ]
     for namespace, command, outputs in cases:
-        send = (mono_sender(namespace, boards, camera) if namespace.endswith("undistort")
-                else stereo_sender(namespace, left, right))
+        send = (
+            mono_sender(namespace, boards, camera)
+            if namespace.endswith("undistort")
+            else stereo_sender(namespace, left, right)
+        )
         results[namespace] = run_node(command, namespace, env, root, outputs, send, frames, warmup)
-    print(f"ROS latency per frame, ms ({frames} frames after {warmup} warm-up, one frame in flight, "
-          f"{os.cpu_count()} cores)")
-    print(f"{'':<40} {'ours p50':>8} {'ours p90':>8} {'Debian p50':>10} {'Debian p90':>10} "
-          f"{'x p50':>8} {'x p90':>8}")
-    print(row("undistort 640x480 mono8 (image_proc)", results["ours_undistort"]["image_rect"],
-              results["theirs_undistort"]["image_rect"]))
+    print(
+        f"ROS latency per frame, ms ({frames} frames after {warmup} warm-up, one frame in flight, "
+        f"{os.cpu_count()} cores)"
+    )
+    print(f"{'':<40} {'ours p50':>8} {'ours p90':>8} {'Debian p50':>10} {'Debian p90':>10} {'x p50':>8} {'x p90':>8}")
+    print(
+        row(
+            "undistort 640x480 mono8 (image_proc)",
+            results["ours_undistort"]["image_rect"],
+            results["theirs_undistort"]["image_rect"],
+        )
+    )
     for topic in ("disparity", "points2"):
-        print(row(f"stereo 641x555 rgb8 -> {topic}", results["ours_stereo"][topic],
-                  results["theirs_stereo"][topic]))
+        print(row(f"stereo 641x555 rgb8 -> {topic}", results["ours_stereo"][topic], results["theirs_stereo"][topic]))
     return 0
 
 

@@ -17,6 +17,7 @@ The binary is built with the C++ tests (STEREORIG_BUILD_TESTS=ON, as `make build
 Every remaining argument goes to the binary (--data DIR, --opencv-data DIR, --threads N, --min-time SECONDS).
 Exit status: the binary's own, or 1 if it cannot be found or run.
 """
+
 from __future__ import annotations
 
 import sys

@@ -7,6 +7,7 @@ mapped through each R1/P1, R2/P2 with cv::undistortPoints (C++ binary bench_ster
 left - right: RMS over the pairs of each pair's mean, overall RMS and max. Solve-parity with cv::stereoCalibrate and
 cv::stereoRectify is a test (cpp/tests/calib/test_stereo_calibrate.cpp, cpp/tests/stereo/test_rectify.cpp).
 """
+
 from __future__ import annotations
 
 import glob
@@ -34,27 +35,35 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "stereo.yml")
         stereorig.save_calibration(rect.calibration(), path, "opencv")
-        out = subprocess.run([str(find_binary("bench_stereo_calibration")), "--ours", path], check=True,
-                             capture_output=True, text=True).stdout
+        out = subprocess.run(
+            [str(find_binary("bench_stereo_calibration")), "--ours", path], check=True, capture_output=True, text=True
+        ).stdout
     v: Dict[str, float] = {}
     for line in out.splitlines():
         key, _, value = line.partition(" ")
         v[key] = float(value)
     v["ours.rms"] = rig.rms
     base = v["opencv11.rms"]
-    print("Stereo calibration (RMS over both images, px) and rectification (vertical disparity of independent "
-          "(5,5) corners, px)")
-    print(f"{'pipeline':<48} {'stereo RMS':>10} {'vs sample':>9} {'pair-mean RMS':>13} {'vert RMS':>9} "
-          f"{'vert max':>9}")
-    rows = [("OpenCV stereo_calib sample, cornerSubPix (11,11)", "opencv11"),
-            ("OpenCV stereo_calib sample, cornerSubPix (7,7)", "opencv7"),
-            (f"stereorig calibrate_stereo + stereo_rectify ({ms:.0f} ms)", "ours")]
+    print(
+        "Stereo calibration (RMS over both images, px) and rectification (vertical disparity of independent "
+        "(5,5) corners, px)"
+    )
+    print(f"{'pipeline':<48} {'stereo RMS':>10} {'vs sample':>9} {'pair-mean RMS':>13} {'vert RMS':>9} {'vert max':>9}")
+    rows = [
+        ("OpenCV stereo_calib sample, cornerSubPix (11,11)", "opencv11"),
+        ("OpenCV stereo_calib sample, cornerSubPix (7,7)", "opencv7"),
+        (f"stereorig calibrate_stereo + stereo_rectify ({ms:.0f} ms)", "ours"),
+    ]
     for label, key in rows:
         rms = v[f"{key}.rms"]
-        print(f"{label:<48} {rms:>10.4f} {rms / base:>8.2f}x {v[key + '.pair_mean_rms']:>13.4f} "
-              f"{v[key + '.vertical_rms']:>9.4f} {v[key + '.vertical_max']:>9.4f}")
-    print(f"baseline {1000 * rig.baseline:.3f} +- {1000 * rig.baseline_std:.3f} mm; {len(rig.pair_names)} pairs, "
-          f"{len(rig.dropped)} dropped")
+        print(
+            f"{label:<48} {rms:>10.4f} {rms / base:>8.2f}x {v[key + '.pair_mean_rms']:>13.4f} "
+            f"{v[key + '.vertical_rms']:>9.4f} {v[key + '.vertical_max']:>9.4f}"
+        )
+    print(
+        f"baseline {1000 * rig.baseline:.3f} +- {1000 * rig.baseline_std:.3f} mm; {len(rig.pair_names)} pairs, "
+        f"{len(rig.dropped)} dropped"
+    )
     return 0
 
 

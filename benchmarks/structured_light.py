@@ -23,6 +23,7 @@ arguments and printing its table, then append it to TABLES):
 Usage: structured_light.py [--frames N] [--only NAME[,NAME...]]   (stereorig must be importable: make build, or
 PYTHONPATH=build/<dir>-site). Exit status 0, or 1 when stereorig cannot be imported.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,10 +41,12 @@ W, H = 640, 480
 def cameras() -> Tuple[Any, Any, Any]:
     import stereorig
 
-    depth_cam = stereorig.CameraModel(np.array([[580.0, 0, 319.2], [0, 581.0, 241.3], [0, 0, 1]]),
-                                      [-0.12, 0.21, 0.0011, -0.0007, -0.08], size=(W, H))
-    color_cam = stereorig.CameraModel(np.array([[525.0, 0, 322.6], [0, 524.0, 236.8], [0, 0, 1]]),
-                                      [0.18, -0.33, -0.0009, 0.0012, 0.12], size=(W, H))
+    depth_cam = stereorig.CameraModel(
+        np.array([[580.0, 0, 319.2], [0, 581.0, 241.3], [0, 0, 1]]), [-0.12, 0.21, 0.0011, -0.0007, -0.08], size=(W, H)
+    )
+    color_cam = stereorig.CameraModel(
+        np.array([[525.0, 0, 322.6], [0, 524.0, 236.8], [0, 0, 1]]), [0.18, -0.33, -0.0009, 0.0012, 0.12], size=(W, H)
+    )
     pose = stereorig.Rigid3(stereorig.rodrigues_to_matrix([0.004, -0.006, 0.012]), [-0.025, 0.0015, 0.002])
     return depth_cam, color_cam, pose
 
@@ -55,8 +58,11 @@ def scene_depth(depth_cam: Any) -> np.ndarray:
     rays = stereorig.DepthRayTable(depth_cam).rays.astype(np.float64)
     x, y = rays[..., 0], rays[..., 1]
     z = 2.6 / (1 - 0.3 * x)  # Z = 2.6 + 0.3 X on the ray (X = x Z)
-    for (x0, x1, y0, y1), zb in (((-0.45, -0.15, -0.25, 0.2), 1.0), ((0.0, 0.3, -0.3, 0.0), 1.4),
-                                 ((0.1, 0.45, 0.1, 0.35), 1.9)):
+    for (x0, x1, y0, y1), zb in (
+        ((-0.45, -0.15, -0.25, 0.2), 1.0),
+        ((0.0, 0.3, -0.3, 0.0), 1.4),
+        ((0.1, 0.45, 0.1, 0.35), 1.9),
+    ):
         inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
         z = np.where(inside, np.minimum(z, zb), z)
     return np.round(z * 1000).astype(np.uint16)
@@ -112,8 +118,12 @@ class NumpyRegistration:
         x0, y0 = np.floor(u[ok]).astype(np.int64), np.floor(v[ok]).astype(np.int64)
         fx, fy = (u[ok] - x0)[:, None], (v[ok] - y0)[:, None]
         c = color.astype(np.float32)
-        val = (c[y0, x0] * (1 - fx) * (1 - fy) + c[y0, x0 + 1] * fx * (1 - fy) + c[y0 + 1, x0] * (1 - fx) * fy +
-               c[y0 + 1, x0 + 1] * fx * fy)
+        val = (
+            c[y0, x0] * (1 - fx) * (1 - fy)
+            + c[y0, x0 + 1] * fx * (1 - fy)
+            + c[y0 + 1, x0] * (1 - fx) * fy
+            + c[y0 + 1, x0 + 1] * fx * fy
+        )
         out = np.zeros((depth.size, color.shape[2]), np.uint8)
         out[ok] = np.clip(val + 0.5, 0, 255).astype(np.uint8)
         return out.reshape(depth.shape + (color.shape[2],))
@@ -156,27 +166,52 @@ def registration_table(args: argparse.Namespace) -> None:
         return np.dstack([ray_xy * z[..., None], z])
 
     rows: List[Tuple[str, Tuple[float, float], Tuple[float, float], str, str]] = [
-        ("depth -> colour", timed(lambda: ours.depth_to_color(depth), n), timed(lambda: base.depth_to_color(depth), n),
-         f"{100 * crack_share(ours.depth_to_color(depth)):.2f}", f"{100 * crack_share(base.depth_to_color(depth)):.2f}"),
-        ("colour -> depth", timed(lambda: ours.color_to_depth(depth, color), n),
-         timed(lambda: base.color_to_depth(depth, color), max(3, n // 4)), "", ""),
-        ("depth -> points (organized)", timed(lambda: stereorig.depth_to_points(depth, rays, organized=True), n),
-         timed(numpy_points, n), "", ""),
-        ("depth -> points + normals", timed(lambda: stereorig.depth_to_points(depth, rays, normals=True), n),
-         (float("nan"), float("nan")), "", ""),
+        (
+            "depth -> colour",
+            timed(lambda: ours.depth_to_color(depth), n),
+            timed(lambda: base.depth_to_color(depth), n),
+            f"{100 * crack_share(ours.depth_to_color(depth)):.2f}",
+            f"{100 * crack_share(base.depth_to_color(depth)):.2f}",
+        ),
+        (
+            "colour -> depth",
+            timed(lambda: ours.color_to_depth(depth, color), n),
+            timed(lambda: base.color_to_depth(depth, color), max(3, n // 4)),
+            "",
+            "",
+        ),
+        (
+            "depth -> points (organized)",
+            timed(lambda: stereorig.depth_to_points(depth, rays, organized=True), n),
+            timed(numpy_points, n),
+            "",
+            "",
+        ),
+        (
+            "depth -> points + normals",
+            timed(lambda: stereorig.depth_to_points(depth, rays, normals=True), n),
+            (float("nan"), float("nan")),
+            "",
+            "",
+        ),
     ]
-    print(f"\n## registration and point clouds: VGA uint16 depth, {n} frames, 1 thread "
-          f"(ours: C++; numpy: the straightforward per-pixel version)")
-    print(f"| {'step':<28} | ours ms (wall) | ours fps | numpy ms (wall) | numpy / ours | cracks ours % | "
-          f"cracks numpy % |")
-    print(f"|{'-' * 30}|---------------:|---------:|----------------:|-------------:|--------------:|"
-          f"---------------:|")
+    print(
+        f"\n## registration and point clouds: VGA uint16 depth, {n} frames, 1 thread "
+        f"(ours: C++; numpy: the straightforward per-pixel version)"
+    )
+    print(
+        f"| {'step':<28} | ours ms (wall) | ours fps | numpy ms (wall) | numpy / ours | cracks ours % | "
+        f"cracks numpy % |"
+    )
+    print(f"|{'-' * 30}|---------------:|---------:|----------------:|-------------:|--------------:|---------------:|")
     for name, (oc, ow), (bc, bw), co, cb in rows:
         ratio = bc / oc if np.isfinite(bc) else float("nan")
         bcol = f"{1e3 * bc:7.2f} ({1e3 * bw:6.2f})" if np.isfinite(bc) else "-"
         rcol = f"{ratio:.1f}x" if np.isfinite(ratio) else "-"
-        print(f"| {name:<28} | {1e3 * oc:6.2f} ({1e3 * ow:5.2f}) | {1 / oc:8.0f} | {bcol:>15} | {rcol:>12} | "
-              f"{co:>13} | {cb:>14} |")
+        print(
+            f"| {name:<28} | {1e3 * oc:6.2f} ({1e3 * ow:5.2f}) | {1 / oc:8.0f} | {bcol:>15} | {rcol:>12} | "
+            f"{co:>13} | {cb:>14} |"
+        )
 
 
 def error_model_table(args: argparse.Namespace) -> None:
@@ -186,19 +221,27 @@ def error_model_table(args: argparse.Namespace) -> None:
     rig = stereorig.DepthErrorModel(700.0, 0.12, 0.25, 0.0)
     fb = sensor.focal_px * sensor.baseline
     rng = np.random.default_rng(1)
-    print("\n## error model: Kinect-like sensor (f 580 px, b 7.5 cm, sigma_d 0.07 px, 1/8 px steps) and a stereo rig "
-          "(f 700 px, B 12 cm, sigma_d 0.25 px)")
-    print("| Z m | sensor sigma_Z mm | quantization step mm | combined mm | Monte Carlo mm | MC / model | "
-          "rig sigma_Z mm |")
-    print("|----:|------------------:|---------------------:|------------:|---------------:|-----------:|"
-          "---------------:|")
+    print(
+        "\n## error model: Kinect-like sensor (f 580 px, b 7.5 cm, sigma_d 0.07 px, 1/8 px steps) and a stereo rig "
+        "(f 700 px, B 12 cm, sigma_d 0.25 px)"
+    )
+    print(
+        "| Z m | sensor sigma_Z mm | quantization step mm | combined mm | Monte Carlo mm | MC / model | "
+        "rig sigma_Z mm |"
+    )
+    print(
+        "|----:|------------------:|---------------------:|------------:|---------------:|-----------:|"
+        "---------------:|"
+    )
     for z in (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0):
         zt = z * (1 + rng.uniform(-0.02, 0.02, 200000))
         d = fb / zt + rng.normal(0.0, sensor.sigma_d, zt.size)
         measured = float(np.std(fb / (np.round(d / sensor.disparity_step) * sensor.disparity_step) - zt))
         total = sensor.total_sigma(z)
-        print(f"| {z:3.1f} | {1e3 * sensor.sigma(z):17.2f} | {1e3 * sensor.quantization_step(z):20.2f} | "
-              f"{1e3 * total:11.2f} | {1e3 * measured:14.2f} | {measured / total:10.3f} | {1e3 * rig.sigma(z):14.2f} |")
+        print(
+            f"| {z:3.1f} | {1e3 * sensor.sigma(z):17.2f} | {1e3 * sensor.quantization_step(z):20.2f} | "
+            f"{1e3 * total:11.2f} | {1e3 * measured:14.2f} | {measured / total:10.3f} | {1e3 * rig.sigma(z):14.2f} |"
+        )
 
 
 def decode_table(args: argparse.Namespace) -> None:
@@ -217,8 +260,12 @@ def depth_calibration_table(args: argparse.Namespace) -> None:
     table()
 
 
-TABLES: List[Callable[[argparse.Namespace], None]] = [registration_table, error_model_table, decode_table,
-                                                      depth_calibration_table]
+TABLES: List[Callable[[argparse.Namespace], None]] = [
+    registration_table,
+    error_model_table,
+    decode_table,
+    depth_calibration_table,
+]
 
 
 def main(argv: List[str]) -> int:

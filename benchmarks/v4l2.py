@@ -17,6 +17,7 @@ Run on the host, it boots the VM (scripts/v4l2_vm/run) and runs itself inside wi
 The issue's target is under 1 ms of CPU per frame for capture + decode in Python, zero dropped frames.
 Usage: v4l2.py [--frames N] [--python PY]   (make build first).  v4l2.py --inside is the part run in the VM.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -47,8 +48,13 @@ def cpu_workloads() -> Dict[str, float]:
     import stereorig
 
     out = {}
-    decoded = subprocess.run([str(find_binary("bench_v4l2")), "--decode", "640", "480"], capture_output=True,
-                             text=True, timeout=120, check=True).stdout
+    decoded = subprocess.run(
+        [str(find_binary("bench_v4l2")), "--decode", "640", "480"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    ).stdout
     for line in decoded.splitlines():  # "decode <name> ms M"
         words = line.split()
         out[f"decode YUYV, {words[1]}"] = float(words[3]) * 1e-3
@@ -76,8 +82,9 @@ def capture_python(frames: int) -> Dict[str, Any]:
 
     import stereorig
 
-    with stereorig.open(f"v4l2://{SVIDEO}", standard="NTSC", width=640, height=480, fps=30, format="YUYV",
-                        buffers=8) as cam:
+    with stereorig.open(
+        f"v4l2://{SVIDEO}", standard="NTSC", width=640, height=480, fps=30, format="YUYV", buffers=8
+    ) as cam:
         cam.start()
         mode = cam.active_modes["color"]
         for _ in range(WARM_UP):
@@ -96,26 +103,39 @@ def capture_python(frames: int) -> Dict[str, Any]:
     assert image.shape == (480, 640, 3)
     steps = np.diff(index)
     periods = np.diff(stamps) * mode.fps
-    return {"mode": f"{mode.width}x{mode.height}@{mode.fps:.2f} {mode.format}", "frames": frames,
-            "cpu_ms": 1e3 * cpu / frames, "python_ms": 1e3 * py / frames, "wall_s": wall,
-            "rate": (index[-1] - index[0]) / (stamps[-1] - stamps[0]),
-            "driver_skipped": int((steps - 1).sum()),
-            "timestamp_gaps": int(sum(round(p) - 1 for p in periods if p > 1.5)),
-            "dropped": int(stats.dropped), "checksum": checksum}
+    return {
+        "mode": f"{mode.width}x{mode.height}@{mode.fps:.2f} {mode.format}",
+        "frames": frames,
+        "cpu_ms": 1e3 * cpu / frames,
+        "python_ms": 1e3 * py / frames,
+        "wall_s": wall,
+        "rate": (index[-1] - index[0]) / (stamps[-1] - stamps[0]),
+        "driver_skipped": int((steps - 1).sum()),
+        "timestamp_gaps": int(sum(round(p) - 1 for p in periods if p > 1.5)),
+        "dropped": int(stats.dropped),
+        "checksum": checksum,
+    }
 
 
 def capture_cpp(frames: int) -> Dict[str, Dict[str, float]]:
     binary = find_binary("bench_v4l2")
-    out = subprocess.run([str(binary), SVIDEO, "640", "480", "30", str(frames), "standard=NTSC"],
-                         capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [str(binary), SVIDEO, "640", "480", "30", str(frames), "standard=NTSC"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     if out.returncode != 0:
         raise RuntimeError(f"bench_v4l2 failed: {out.stderr.strip()}")
     rows = {}
     for line in out.stdout.splitlines():
         words = line.split()
         fields = dict(zip(words[1::2], map(float, words[2::2])))
-        rows[words[0]] = {"cpu_ms": 1e3 * fields["cpu_s"] / fields["frames"], "gaps": fields["gaps"],
-                          "wall_s": fields["wall_s"]}
+        rows[words[0]] = {
+            "cpu_ms": 1e3 * fields["cpu_s"] / fields["frames"],
+            "gaps": fields["gaps"],
+            "wall_s": fields["wall_s"],
+        }
     return rows
 
 
@@ -125,22 +145,35 @@ def rig(pairs: int) -> Dict[str, Any]:
     import stereorig
 
     side = "width=640&height=360&fps=30&format=YUYV"
-    uri = (f"stereo://?left={quote(f'v4l2:///dev/video0?{side}', safe='/:')}"
-           f"&right={quote(f'v4l2:///dev/video1?{side}', safe='/:')}")
+    uri = (
+        f"stereo://?left={quote(f'v4l2:///dev/video0?{side}', safe='/:')}"
+        f"&right={quote(f'v4l2:///dev/video1?{side}', safe='/:')}"
+    )
     with stereorig.open(uri) as cam:
         cam.start()
         for _ in range(3):
             cam.read(2.0)
         skews = np.array([cam.read(2.0).skew for _ in range(pairs)]) * 1e3
         stats = cam.stats
-    return {"pairs": pairs, "median_ms": float(np.median(skews)), "p5_ms": float(np.percentile(skews, 5)),
-            "p95_ms": float(np.percentile(skews, 95)), "max_abs_ms": float(np.abs(skews).max()),
-            "sets": int(stats.frame_sets), "unpaired": int(stats.unpaired), "dropped": int(stats.dropped)}
+    return {
+        "pairs": pairs,
+        "median_ms": float(np.median(skews)),
+        "p5_ms": float(np.percentile(skews, 5)),
+        "p95_ms": float(np.percentile(skews, 95)),
+        "max_abs_ms": float(np.abs(skews).max()),
+        "sets": int(stats.frame_sets),
+        "unpaired": int(stats.unpaired),
+        "dropped": int(stats.dropped),
+    }
 
 
 def inside(frames: int) -> int:
-    result = {"workloads": cpu_workloads(), "python": capture_python(frames), "cpp": capture_cpp(frames),
-              "rig": rig(150)}
+    result = {
+        "workloads": cpu_workloads(),
+        "python": capture_python(frames),
+        "cpp": capture_cpp(frames),
+        "rig": rig(150),
+    }
     out = Path(os.environ.get("V4L2_VM_WORKDIR", ".")) / RESULT
     out.write_text(json.dumps(result))
     print(json.dumps(result, indent=1))
@@ -161,35 +194,47 @@ def report(vm: Dict[str, Any], host: Dict[str, float]) -> None:
     print(f"  {'call (640x480)':<26}{'VM ms':>9}{'host ms':>9}{'VM / host':>11}")
     for k in host:
         print(f"  {k:<26}{1e3 * vm['workloads'][k]:>9.3f}{1e3 * host[k]:>9.3f}{slow[k]:>11.1f}")
-    print("  'host equiv.' below divides each path's VM figure by the slowdown of its own decode (ours: "
-          f"{ours_factor:.1f}x, OpenCV's: {ocv_factor:.1f}x); the decode is most of the per-frame work")
+    print(
+        "  'host equiv.' below divides each path's VM figure by the slowdown of its own decode (ours: "
+        f"{ours_factor:.1f}x, OpenCV's: {ocv_factor:.1f}x); the decode is most of the per-frame work"
+    )
 
     p, cpp = vm["python"], vm["cpp"]
-    print(f"\nCapture + decode to RGB, vivid S-Video {p['mode']}, {p['frames']} frames "
-          f"(driver rate {p['rate']:.3f} fps from kernel timestamps):")
+    print(
+        f"\nCapture + decode to RGB, vivid S-Video {p['mode']}, {p['frames']} frames "
+        f"(driver rate {p['rate']:.3f} fps from kernel timestamps):"
+    )
     print(f"  {'path':<37}{'CPU ms/frame (VM)':>19}{'host equiv.':>13}{'VM vs OpenCV':>14}{'gaps':>6}{'dropped':>9}")
     ocv = cpp["opencv"]["cpu_ms"]
-    rows = [("stereorig, Python loop", p["cpu_ms"], ours_factor, p["timestamp_gaps"], p["dropped"]),
-            ("  of which the Python thread", p["python_ms"], ours_factor, None, None),
-            ("stereorig, C++ device API", cpp["stereorig"]["cpu_ms"], ours_factor, cpp["stereorig"]["gaps"], None),
-            ("OpenCV VideoCapture (CAP_V4L2), C++", ocv, ocv_factor, cpp["opencv"]["gaps"], None)]
+    rows = [
+        ("stereorig, Python loop", p["cpu_ms"], ours_factor, p["timestamp_gaps"], p["dropped"]),
+        ("  of which the Python thread", p["python_ms"], ours_factor, None, None),
+        ("stereorig, C++ device API", cpp["stereorig"]["cpu_ms"], ours_factor, cpp["stereorig"]["gaps"], None),
+        ("OpenCV VideoCapture (CAP_V4L2), C++", ocv, ocv_factor, cpp["opencv"]["gaps"], None),
+    ]
     for name, ms, factor, gaps, dropped in rows:
         g = "" if gaps is None else f"{gaps:.0f}"
         d = "" if dropped is None else f"{dropped}"
         print(f"  {name:<37}{ms:>19.3f}{ms / factor:>13.3f}{ms / ocv:>14.2f}{g:>6}{d:>9}")
-    print(f"  driver-skipped sequence numbers (stereorig run): {p['driver_skipped']}; 'gaps': frames missing between "
-          "buffer timestamps (the emulated vivid thread ran late); 'dropped': frames stereorig lost")
+    print(
+        f"  driver-skipped sequence numbers (stereorig run): {p['driver_skipped']}; 'gaps': frames missing between "
+        "buffer timestamps (the emulated vivid thread ran late); 'dropped': frames stereorig lost"
+    )
     equiv = p["cpu_ms"] / ours_factor
     target = equiv < 1.0 and p["dropped"] == 0
-    print(f"  target (under 1 ms per frame, zero dropped): {'met' if target else 'NOT met'} on this machine's CPU "
-          f"({equiv:.3f} ms host equivalent); on the emulated CPU itself {p['cpu_ms']:.2f} ms, "
-          f"{'under' if p['cpu_ms'] < 1 else 'over'} 1 ms")
+    print(
+        f"  target (under 1 ms per frame, zero dropped): {'met' if target else 'NOT met'} on this machine's CPU "
+        f"({equiv:.3f} ms host equivalent); on the emulated CPU itself {p['cpu_ms']:.2f} ms, "
+        f"{'under' if p['cpu_ms'] < 1 else 'over'} 1 ms"
+    )
 
     r = vm["rig"]
-    print(f"\nStereo rig, vivid video0 + video1, 640x360 YUYV 30 fps, {r['pairs']} pairs: skew median "
-          f"{r['median_ms']:+.2f} ms, 5-95 % [{r['p5_ms']:+.2f}, {r['p95_ms']:+.2f}] ms, largest |skew| "
-          f"{r['max_abs_ms']:.2f} ms (tolerance 16.7 ms); pairs {r['sets']}, unpaired frames {r['unpaired']}, "
-          f"dropped {r['dropped']}")
+    print(
+        f"\nStereo rig, vivid video0 + video1, 640x360 YUYV 30 fps, {r['pairs']} pairs: skew median "
+        f"{r['median_ms']:+.2f} ms, 5-95 % [{r['p5_ms']:+.2f}, {r['p95_ms']:+.2f}] ms, largest |skew| "
+        f"{r['max_abs_ms']:.2f} ms (tolerance 16.7 ms); pairs {r['sets']}, unpaired frames {r['unpaired']}, "
+        f"dropped {r['dropped']}"
+    )
 
 
 def main(argv: List[str]) -> int:
@@ -209,10 +254,24 @@ def main(argv: List[str]) -> int:
     host = cpu_workloads()
     started = time.time()
     env = dict(os.environ)
-    status = subprocess.run([str(REPO / "scripts" / "v4l2_vm" / "run"), "--python", args.python,
-                             "--pythonpath", env.get("PYTHONPATH", ""), "--timeout", "600", "--",
-                             "python", str(Path(__file__).resolve()), "--inside", "--frames", str(args.frames)],
-                            stdout=subprocess.DEVNULL).returncode
+    status = subprocess.run(
+        [
+            str(REPO / "scripts" / "v4l2_vm" / "run"),
+            "--python",
+            args.python,
+            "--pythonpath",
+            env.get("PYTHONPATH", ""),
+            "--timeout",
+            "600",
+            "--",
+            "python",
+            str(Path(__file__).resolve()),
+            "--inside",
+            "--frames",
+            str(args.frames),
+        ],
+        stdout=subprocess.DEVNULL,
+    ).returncode
     if status != 0:
         print(f"v4l2.py: the VM run failed (status {status})", file=sys.stderr)
         return 1

@@ -25,8 +25,7 @@ py::array AsRealArray(py::handle obj, const char* name) {
   }
   const char kind = a.dtype().kind();
   if (kind != 'f' && kind != 'i' && kind != 'u') {
-    throw py::type_error(std::string(name) + ": expected a real numeric dtype, got " +
-                         std::string(py::str(a.dtype())));
+    throw py::type_error(std::string(name) + ": expected a real numeric dtype, got " + std::string(py::str(a.dtype())));
   }
   return a;
 }
@@ -105,7 +104,8 @@ cv::Size AsSize(py::handle obj, const char* name) {
   int wh[2];
   for (int i = 0; i < 2; ++i) {
     py::handle v = s[i];
-    if (!py::isinstance<py::int_>(v) && !(py::isinstance<py::array>(v) && py::array(py::reinterpret_borrow<py::array>(v)).dtype().kind() == 'i')) {
+    if (!py::isinstance<py::int_>(v) &&
+        !(py::isinstance<py::array>(v) && py::array(py::reinterpret_borrow<py::array>(v)).dtype().kind() == 'i')) {
       throw py::type_error(std::string(name) + ": expected (width, height) as integers");
     }
     const long long x = py::cast<long long>(v);
@@ -164,8 +164,8 @@ py::array ToArray(const cv::Mat& mat) {
   auto* owner = new cv::Mat(mat);  // shares the buffer; freed with the array
   py::capsule base(owner, [](void* p) { delete static_cast<cv::Mat*>(p); });
   const py::ssize_t item = static_cast<py::ssize_t>(mat.elemSize1());
-  std::vector<py::ssize_t> shape{mat.rows, mat.cols}, strides{static_cast<py::ssize_t>(mat.step[0]),
-                                                             static_cast<py::ssize_t>(mat.elemSize())};
+  std::vector<py::ssize_t> shape{mat.rows, mat.cols},
+      strides{static_cast<py::ssize_t>(mat.step[0]), static_cast<py::ssize_t>(mat.elemSize())};
   if (mat.channels() > 1) {
     shape.push_back(mat.channels());
     strides.push_back(item);

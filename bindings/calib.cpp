@@ -13,7 +13,8 @@ namespace {
 template <int K>
 std::vector<std::vector<Eigen::Matrix<double, K, 1>>> AsViews(py::handle obj, const char* name) {
   if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj))
-    throw py::type_error(std::string(name) + ": expected a list of (N, " + std::to_string(K) + ") arrays, one per view");
+    throw py::type_error(std::string(name) + ": expected a list of (N, " + std::to_string(K) +
+                         ") arrays, one per view");
   std::vector<std::vector<Eigen::Matrix<double, K, 1>>> views;
   const py::sequence seq = py::reinterpret_borrow<py::sequence>(obj);
   for (std::size_t v = 0; v < seq.size(); ++v) {
@@ -38,12 +39,14 @@ RobustLoss ParseLoss(const std::string& name) {
 }  // namespace
 
 void init_calib(py::module_& m) {
-  py::class_<CameraCalibrationResult>(m, "CameraCalibrationResult",
-                                      "Raw result of stereorig._core.calibrate_camera; use stereorig.CameraCalibration.")
+  py::class_<CameraCalibrationResult>(
+      m, "CameraCalibrationResult", "Raw result of stereorig._core.calibrate_camera; use stereorig.CameraCalibration.")
       .def_readonly("camera", &CameraCalibrationResult::camera)
       .def_readonly("rms", &CameraCalibrationResult::rms)
       .def_property_readonly("per_view_rms",
-                             [](const CameraCalibrationResult& r) { return py::array_t<double>(r.per_view_rms.size(), r.per_view_rms.data()); })
+                             [](const CameraCalibrationResult& r) {
+                               return py::array_t<double>(r.per_view_rms.size(), r.per_view_rms.data());
+                             })
       .def_property_readonly("residuals",
                              [](const CameraCalibrationResult& r) {
                                std::vector<py::array_t<double>> out;
@@ -73,7 +76,8 @@ void init_calib(py::module_& m) {
                              [](const CameraCalibrationResult& r) {
                                Eigen::MatrixXd m(static_cast<Eigen::Index>(r.cam_from_board.size()), 3);
                                for (std::size_t v = 0; v < r.cam_from_board.size(); ++v)
-                                 m.row(static_cast<Eigen::Index>(v)) = MatrixToRodrigues(r.cam_from_board[v].R).transpose();
+                                 m.row(static_cast<Eigen::Index>(v)) =
+                                     MatrixToRodrigues(r.cam_from_board[v].R).transpose();
                                return ToNumpy(m);
                              })
       .def_property_readonly("tvecs",
@@ -124,10 +128,10 @@ void init_calib(py::module_& m) {
         return CalibrateCamera(X, uv, size.width, size.height, o);
       },
       py::arg("object_points"), py::arg("image_points"), py::arg("image_size"), py::arg("model") = "plumb_bob",
-      py::arg("fix_principal_point") = false, py::arg("fix_aspect_ratio") = false,
-      py::arg("zero_tangent_dist") = false, py::arg("num_radial") = -1, py::arg("fixed") = std::vector<std::string>{},
-      py::arg("initial") = py::none(), py::arg("loss") = "", py::arg("loss_scale") = 1.0,
-      py::arg("reject_outliers") = 0.0, py::arg("max_iterations") = 200,
+      py::arg("fix_principal_point") = false, py::arg("fix_aspect_ratio") = false, py::arg("zero_tangent_dist") = false,
+      py::arg("num_radial") = -1, py::arg("fixed") = std::vector<std::string>{}, py::arg("initial") = py::none(),
+      py::arg("loss") = "", py::arg("loss_scale") = 1.0, py::arg("reject_outliers") = 0.0,
+      py::arg("max_iterations") = 200,
       "Raw calibration (points are copied into C++); stereorig.calibrate_camera is the documented entry point.");
 
   m.def(
@@ -145,8 +149,9 @@ void init_calib(py::module_& m) {
       },
       py::arg("result"), py::arg("pixels"));
 
-  m.def("parameter_names", [](const std::string& model) { return ParameterNames(ParseModelName(model)); },
-        py::arg("model"), "Names of a model's parameters in CameraModel.params order.");
+  m.def(
+      "parameter_names", [](const std::string& model) { return ParameterNames(ParseModelName(model)); },
+      py::arg("model"), "Names of a model's parameters in CameraModel.params order.");
 }
 
 }  // namespace stereorig::py_bindings

@@ -32,7 +32,9 @@ py::array_t<double> Points3ToNumpy(const std::vector<Eigen::Vector3d>& pts) {
 }  // namespace
 
 void init_calib_detect(py::module_& m) {
-  py::enum_<TargetKind>(m, "TargetKind").value("chessboard", TargetKind::kChessboard).value("charuco", TargetKind::kCharuco);
+  py::enum_<TargetKind>(m, "TargetKind")
+      .value("chessboard", TargetKind::kChessboard)
+      .value("charuco", TargetKind::kCharuco);
 
   py::class_<Target>(m, "Target", "Board geometry; build it with stereorig.Chessboard / stereorig.Charuco.")
       .def_static("chessboard", &Target::Chessboard, py::arg("cols"), py::arg("rows"), py::arg("square"))
@@ -48,26 +50,32 @@ void init_calib_detect(py::module_& m) {
       .def_readonly("dictionary", &Target::dictionary)
       .def_property_readonly("grid_size", [](const Target& t) { return std::make_tuple(t.GridCols(), t.GridRows()); })
       .def_property_readonly("object_points", [](const Target& t) { return Points3ToNumpy(t.ObjectPoints()); })
-      .def("object_points_of", [](const Target& t, const std::vector<int>& ids) { return Points3ToNumpy(t.ObjectPoints(ids)); },
-           py::arg("ids"));
+      .def(
+          "object_points_of",
+          [](const Target& t, const std::vector<int>& ids) { return Points3ToNumpy(t.ObjectPoints(ids)); },
+          py::arg("ids"));
 
-  py::class_<Detection>(m, "Detection", "Corners of one image: .points (N, 2) px, .ids into the target's object points.")
+  py::class_<Detection>(m, "Detection",
+                        "Corners of one image: .points (N, 2) px, .ids into the target's object points.")
       .def_readonly("found", &Detection::found)
       .def_property_readonly("points", [](const Detection& d) { return PointsToNumpy(d.points); })
       .def_property_readonly("ids", [](const Detection& d) { return py::array_t<int>(d.ids.size(), d.ids.data()); })
-      .def_property_readonly("sigma", [](const Detection& d) { return py::array_t<double>(d.sigma.size(), d.sigma.data()); })
+      .def_property_readonly("sigma",
+                             [](const Detection& d) { return py::array_t<double>(d.sigma.size(), d.sigma.data()); })
       .def_readonly("method", &Detection::method)
       .def_readonly("message", &Detection::message)
       .def_readonly("grid_residual", &Detection::grid_residual)
       .def("__repr__", [](const Detection& d) {
-        return "Detection(found=" + std::string(d.found ? "True" : "False") + ", corners=" + std::to_string(d.points.size()) +
-               ", method='" + d.method + "'" + (d.message.empty() ? "" : ", message='" + d.message + "'") + ")";
+        return "Detection(found=" + std::string(d.found ? "True" : "False") +
+               ", corners=" + std::to_string(d.points.size()) + ", method='" + d.method + "'" +
+               (d.message.empty() ? "" : ", message='" + d.message + "'") + ")";
       });
 
   auto options = [](bool refine, double window_fraction) {
     DetectOptions o;
     o.refine = refine;
-    Require(window_fraction > 0 && window_fraction <= 1.5, "window_fraction", "a fraction of the square side in (0, 1.5]");
+    Require(window_fraction > 0 && window_fraction <= 1.5, "window_fraction",
+            "a fraction of the square side in (0, 1.5]");
     o.window_fraction = window_fraction;
     return o;
   };

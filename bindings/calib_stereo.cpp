@@ -14,7 +14,8 @@ std::vector<std::vector<Eigen::Vector3d>> Views3(py::handle obj, const char* nam
   for (py::handle item : obj) {
     const DoubleArray a = AsPoints(item, name, 3);
     std::vector<Eigen::Vector3d> v(static_cast<std::size_t>(a.shape(0)));
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = Eigen::Vector3d(a.data()[3 * i], a.data()[3 * i + 1], a.data()[3 * i + 2]);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      v[i] = Eigen::Vector3d(a.data()[3 * i], a.data()[3 * i + 1], a.data()[3 * i + 2]);
     out.push_back(std::move(v));
   }
   return out;
@@ -59,8 +60,10 @@ void init_calib_stereo(py::module_& m) {
       .def_readonly("param_names", &StereoCalibrationResult::param_names)
       .def_property_readonly("covariance", [](const StereoCalibrationResult& r) { return ToNumpy(r.covariance); })
       .def_property_readonly("std", [](const StereoCalibrationResult& r) { return ToNumpyVector(r.std); })
-      .def_property_readonly("rotation_std", [](const StereoCalibrationResult& r) { return ToNumpyVector(r.rotation_std); })
-      .def_property_readonly("translation_std", [](const StereoCalibrationResult& r) { return ToNumpyVector(r.translation_std); })
+      .def_property_readonly("rotation_std",
+                             [](const StereoCalibrationResult& r) { return ToNumpyVector(r.rotation_std); })
+      .def_property_readonly("translation_std",
+                             [](const StereoCalibrationResult& r) { return ToNumpyVector(r.translation_std); })
       .def_readonly("baseline_std", &StereoCalibrationResult::baseline_std)
       .def_readonly("sigma", &StereoCalibrationResult::sigma)
       .def_readonly("iterations", &StereoCalibrationResult::iterations);

@@ -73,11 +73,15 @@ z_true = a + b z + c z^2 (metres), applied to measured depth z. DepthCorrection(
       .def_readwrite("b", &DepthCorrection::b)
       .def_readwrite("c", &DepthCorrection::c)
       .def_property_readonly("is_identity", &DepthCorrection::IsIdentity)
-      .def("__call__", [](const DepthCorrection& f, double z) { return f(z); }, py::arg("z"))
-      .def("__eq__", [](const DepthCorrection& a, py::object other) -> py::object {
-        if (!py::isinstance<DepthCorrection>(other)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
-        return py::bool_(a == other.cast<const DepthCorrection&>());
-      }, py::arg("other"))
+      .def(
+          "__call__", [](const DepthCorrection& f, double z) { return f(z); }, py::arg("z"))
+      .def(
+          "__eq__",
+          [](const DepthCorrection& a, py::object other) -> py::object {
+            if (!py::isinstance<DepthCorrection>(other)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+            return py::bool_(a == other.cast<const DepthCorrection&>());
+          },
+          py::arg("other"))
       .def("__repr__", [](const DepthCorrection& f) {
         char s[160];
         std::snprintf(s, sizeof s, "DepthCorrection(a=%.6g, b=%.9g, c=%.6g)", f.a, f.b, f.c);
@@ -121,8 +125,9 @@ z_true = a + b z + c z^2 (metres), applied to measured depth z. DepthCorrection(
         const auto poses = Sequence<Rigid3d>(ir_from_board, "ir_from_board");
         const py::sequence images = py::reinterpret_borrow<py::sequence>(depth_images);
         const py::sequence boxes = py::reinterpret_borrow<py::sequence>(regions);
-        Require(poses.size() == images.size(), "ir_from_board",
-                "one pose per depth image (" + std::to_string(images.size()) + "), got " + std::to_string(poses.size()));
+        Require(
+            poses.size() == images.size(), "ir_from_board",
+            "one pose per depth image (" + std::to_string(images.size()) + "), got " + std::to_string(poses.size()));
         Require(py::isinstance<py::sequence>(regions) && boxes.size() == images.size(), "regions",
                 "one (x0, y0, x1, y1) board rectangle per depth image");
         std::vector<py::object> keep(images.size());
@@ -169,15 +174,19 @@ depth correction. depth_model() is the IR model with the principal point moved b
       .def_readwrite("color", &DepthCameraCalibration::color)
       .def_readwrite("color_from_depth", &DepthCameraCalibration::color_from_depth)
       .def_property(
-          "depth_offset", [](const DepthCameraCalibration& c) { return std::make_tuple(c.depth_offset.x(), c.depth_offset.y()); },
+          "depth_offset",
+          [](const DepthCameraCalibration& c) { return std::make_tuple(c.depth_offset.x(), c.depth_offset.y()); },
           [](DepthCameraCalibration& c, py::handle v) { c.depth_offset = AsOffset(v, "depth_offset"); })
       .def_readwrite("correction", &DepthCameraCalibration::correction)
       .def("depth_model", &DepthCameraCalibration::DepthModel)
-      .def("__eq__", [](const DepthCameraCalibration& a, py::object other) -> py::object {
-        if (!py::isinstance<DepthCameraCalibration>(other))
-          return py::reinterpret_borrow<py::object>(Py_NotImplemented);
-        return py::bool_(a == other.cast<const DepthCameraCalibration&>());
-      }, py::arg("other"));
+      .def(
+          "__eq__",
+          [](const DepthCameraCalibration& a, py::object other) -> py::object {
+            if (!py::isinstance<DepthCameraCalibration>(other))
+              return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+            return py::bool_(a == other.cast<const DepthCameraCalibration&>());
+          },
+          py::arg("other"));
 
   m.def(
       "stereo_calibrate_depth_color",
@@ -188,7 +197,8 @@ depth correction. depth_model() is the IR model with the principal point moved b
           for (py::handle item : obj) {
             const DoubleArray a = AsPoints(item, name, 3);
             std::vector<Eigen::Vector3d> v(static_cast<std::size_t>(a.shape(0)));
-            for (std::size_t i = 0; i < v.size(); ++i) v[i] = Eigen::Vector3d(a.data()[3 * i], a.data()[3 * i + 1], a.data()[3 * i + 2]);
+            for (std::size_t i = 0; i < v.size(); ++i)
+              v[i] = Eigen::Vector3d(a.data()[3 * i], a.data()[3 * i + 1], a.data()[3 * i + 2]);
             out.push_back(std::move(v));
           }
           return out;
@@ -217,9 +227,10 @@ depth correction. depth_model() is the IR model with the principal point moved b
       py::arg("fix_intrinsics") = false, py::arg("max_pair_rotation_deg") = 5.0,
       "stereo_calibrate with the IR camera as left and the colour camera as right; the sizes may differ.");
 
-  m.def("save_depth_calibration", [](const DepthCameraCalibration& c, const std::string& dir) {
-    SaveDepthCalibration(c, dir);
-  }, py::arg("calibration"), py::arg("dir"));
+  m.def(
+      "save_depth_calibration",
+      [](const DepthCameraCalibration& c, const std::string& dir) { SaveDepthCalibration(c, dir); },
+      py::arg("calibration"), py::arg("dir"));
   m.def("load_depth_calibration", [](const std::string& path) { return LoadDepthCalibration(path); }, py::arg("path"));
 }
 

@@ -35,7 +35,8 @@ cv::Mat AsIrImage(py::handle obj, const char* name, py::object* keep) {
   }
   if (!a || obj.is_none()) throw py::type_error(std::string(name) + ": expected a numpy (H, W) uint8 or uint16 image");
   if (!a.dtype().is(py::dtype::of<uint8_t>()) && !a.dtype().is(py::dtype::of<uint16_t>()))
-    throw py::type_error(std::string(name) + ": expected dtype uint8 or uint16, got " + std::string(py::str(a.dtype())));
+    throw py::type_error(std::string(name) + ": expected dtype uint8 or uint16, got " +
+                         std::string(py::str(a.dtype())));
   if (a.ndim() != 2) throw py::value_error(std::string(name) + ": expected a single-channel (H, W) image");
   return AsImage(a, name, keep);
 }
@@ -124,34 +125,44 @@ add_plane(normal, offset): the plane normal . X = offset. add_box(size, center |
 edge lengths `size`, axis-aligned at `center` or placed by `pose` (world_from_box, a Rigid3).
 )doc")
       .def(py::init<>())
-      .def("add_plane", [](Scene& s, py::handle normal, double offset, double albedo) -> Scene& {
-        return s.AddPlane({AsVector3(normal, "normal"), offset, albedo});
-      }, py::arg("normal"), py::arg("offset"), py::arg("albedo") = 1.0, py::return_value_policy::reference_internal)
-      .def("add_box", [](Scene& s, py::handle size, py::handle center, py::handle pose, double albedo) -> Scene& {
-        if (!center.is_none() && !pose.is_none()) throw InvalidArgument("center: give center or pose, not both");
-        SceneBox b;
-        b.size = AsVector3(size, "size");
-        if (!center.is_none()) b.world_from_box.t = AsVector3(center, "center");
-        if (!pose.is_none()) b.world_from_box = PoseOrIdentity(pose, "pose");
-        b.albedo = albedo;
-        return s.AddBox(b);
-      }, py::arg("size"), py::arg("center") = py::none(), py::arg("pose") = py::none(), py::arg("albedo") = 1.0,
-         py::return_value_policy::reference_internal)
+      .def(
+          "add_plane",
+          [](Scene& s, py::handle normal, double offset, double albedo) -> Scene& {
+            return s.AddPlane({AsVector3(normal, "normal"), offset, albedo});
+          },
+          py::arg("normal"), py::arg("offset"), py::arg("albedo") = 1.0, py::return_value_policy::reference_internal)
+      .def(
+          "add_box",
+          [](Scene& s, py::handle size, py::handle center, py::handle pose, double albedo) -> Scene& {
+            if (!center.is_none() && !pose.is_none()) throw InvalidArgument("center: give center or pose, not both");
+            SceneBox b;
+            b.size = AsVector3(size, "size");
+            if (!center.is_none()) b.world_from_box.t = AsVector3(center, "center");
+            if (!pose.is_none()) b.world_from_box = PoseOrIdentity(pose, "pose");
+            b.albedo = albedo;
+            return s.AddBox(b);
+          },
+          py::arg("size"), py::arg("center") = py::none(), py::arg("pose") = py::none(), py::arg("albedo") = 1.0,
+          py::return_value_policy::reference_internal)
       .def_property_readonly("num_planes", [](const Scene& s) { return s.planes().size(); })
       .def_property_readonly("num_boxes", [](const Scene& s) { return s.boxes().size(); })
-      .def("render_depth", [](const Scene& s, const CameraModel& camera, py::handle cam_from_world) {
-        const Rigid3d pose = PoseOrIdentity(cam_from_world, "cam_from_world");
-        cv::Mat depth;
-        {
-          py::gil_scoped_release release;
-          depth = RenderDepth(s, camera, pose);
-        }
-        return ToArray(depth);
-      }, py::arg("camera"), py::arg("cam_from_world") = py::none(),
-      "Depth along the optical axis (float32 (H, W) metres, NaN where nothing is hit) through each pixel centre "
-      "of any CameraModel placed by cam_from_world (a Rigid3; None = identity). The GIL is released.")
+      .def(
+          "render_depth",
+          [](const Scene& s, const CameraModel& camera, py::handle cam_from_world) {
+            const Rigid3d pose = PoseOrIdentity(cam_from_world, "cam_from_world");
+            cv::Mat depth;
+            {
+              py::gil_scoped_release release;
+              depth = RenderDepth(s, camera, pose);
+            }
+            return ToArray(depth);
+          },
+          py::arg("camera"), py::arg("cam_from_world") = py::none(),
+          "Depth along the optical axis (float32 (H, W) metres, NaN where nothing is hit) through each pixel centre "
+          "of any CameraModel placed by cam_from_world (a Rigid3; None = identity). The GIL is released.")
       .def("__repr__", [](const Scene& s) {
-        return "Scene(planes=" + std::to_string(s.planes().size()) + ", boxes=" + std::to_string(s.boxes().size()) + ")";
+        return "Scene(planes=" + std::to_string(s.planes().size()) + ", boxes=" + std::to_string(s.boxes().size()) +
+               ")";
       });
 
   py::class_<SpeckleProjector>(m, "SpeckleProjector", R"doc(
@@ -187,65 +198,77 @@ projecting grey Gaussian dots (dot_density per projector pixel, radius dot_sigma
       .def_property_readonly("camera", &SpeckleProjector::ir, "The IR camera.")
       .def_property_readonly("projector", &SpeckleProjector::projector, "The projector's pinhole intrinsics.")
       .def_property_readonly("projector_from_ir", &SpeckleProjector::projector_from_ir)
-      .def_property_readonly("baseline", [](const SpeckleProjector& p) { return p.centre_in_ir().x(); },
-                             "The projector centre's x in the IR frame, metres.")
+      .def_property_readonly(
+          "baseline", [](const SpeckleProjector& p) { return p.centre_in_ir().x(); },
+          "The projector centre's x in the IR frame, metres.")
       .def_property_readonly("focal", [](const SpeckleProjector& p) { return p.ir().fx(); })
       .def_property_readonly("num_dots", &SpeckleProjector::num_dots)
       .def_property_readonly("seed", [](const SpeckleProjector& p) { return p.pattern_options().seed; })
-      .def_property_readonly("pattern", [](const SpeckleProjector& p) { return ToArray(p.pattern().clone()); },
-                             "The oversampled float32 dot raster (a copy).")
+      .def_property_readonly(
+          "pattern", [](const SpeckleProjector& p) { return ToArray(p.pattern().clone()); },
+          "The oversampled float32 dot raster (a copy).")
       .def("__repr__", [](const SpeckleProjector& p) {
-        return "SpeckleProjector(baseline=" + std::to_string(p.centre_in_ir().x()) + ", focal=" +
-               std::to_string(p.ir().fx()) + ", size=(" + std::to_string(p.ir().width()) + ", " +
-               std::to_string(p.ir().height()) + "), dots=" + std::to_string(p.num_dots()) + ", seed=" +
-               std::to_string(p.pattern_options().seed) + ")";
+        return "SpeckleProjector(baseline=" + std::to_string(p.centre_in_ir().x()) +
+               ", focal=" + std::to_string(p.ir().fx()) + ", size=(" + std::to_string(p.ir().width()) + ", " +
+               std::to_string(p.ir().height()) + "), dots=" + std::to_string(p.num_dots()) +
+               ", seed=" + std::to_string(p.pattern_options().seed) + ")";
       });
 
-  m.def("simulate_speckle", [](const Scene& scene, const SpeckleProjector& projector, py::handle ir_from_world,
-                               int supersampling, double pattern_level, double ambient, double blur_sigma, bool falloff,
-                               double falloff_distance, double electrons_per_dn, double read_noise,
-                               std::uint64_t noise_seed, int num_threads) {
-    const Rigid3d pose = PoseOrIdentity(ir_from_world, "ir_from_world");
-    const SpeckleRenderOptions o = RenderOptions(supersampling, pattern_level, ambient, blur_sigma, falloff,
-                                                 falloff_distance, electrons_per_dn, read_noise, noise_seed, num_threads);
-    SpeckleFrame f;
-    {
-      py::gil_scoped_release release;
-      f = SimulateSpeckle(scene, projector, pose, o);
-    }
-    return py::make_tuple(ToArray(f.ir), ToArray(f.depth), ToArray(f.lit));
-  }, py::arg("scene"), py::arg("projector"), py::arg("ir_from_world") = py::none(),
-     py::arg("supersampling") = SpeckleRenderOptions().supersampling,
-     py::arg("pattern_level") = SpeckleRenderOptions().pattern_level, py::arg("ambient") = SpeckleRenderOptions().ambient,
-     py::arg("blur_sigma") = SpeckleRenderOptions().blur_sigma, py::arg("falloff") = false,
-     py::arg("falloff_distance") = SpeckleRenderOptions().falloff_distance,
-     py::arg("electrons_per_dn") = SpeckleRenderOptions().electrons_per_dn, py::arg("read_noise") = 0.0,
-     py::arg("noise_seed") = 1, py::arg("num_threads") = 0,
-     (std::string("(ir uint8 (H, W), depth float32 (H, W) metres NaN = no surface, lit uint8 (H, W) 255 where the "
-                  "pattern reaches the pixel's scene point) of `scene` seen by projector.camera at ir_from_world "
-                  "(None = identity).") + kRenderDoc).c_str());
+  m.def(
+      "simulate_speckle",
+      [](const Scene& scene, const SpeckleProjector& projector, py::handle ir_from_world, int supersampling,
+         double pattern_level, double ambient, double blur_sigma, bool falloff, double falloff_distance,
+         double electrons_per_dn, double read_noise, std::uint64_t noise_seed, int num_threads) {
+        const Rigid3d pose = PoseOrIdentity(ir_from_world, "ir_from_world");
+        const SpeckleRenderOptions o =
+            RenderOptions(supersampling, pattern_level, ambient, blur_sigma, falloff, falloff_distance,
+                          electrons_per_dn, read_noise, noise_seed, num_threads);
+        SpeckleFrame f;
+        {
+          py::gil_scoped_release release;
+          f = SimulateSpeckle(scene, projector, pose, o);
+        }
+        return py::make_tuple(ToArray(f.ir), ToArray(f.depth), ToArray(f.lit));
+      },
+      py::arg("scene"), py::arg("projector"), py::arg("ir_from_world") = py::none(),
+      py::arg("supersampling") = SpeckleRenderOptions().supersampling,
+      py::arg("pattern_level") = SpeckleRenderOptions().pattern_level,
+      py::arg("ambient") = SpeckleRenderOptions().ambient, py::arg("blur_sigma") = SpeckleRenderOptions().blur_sigma,
+      py::arg("falloff") = false, py::arg("falloff_distance") = SpeckleRenderOptions().falloff_distance,
+      py::arg("electrons_per_dn") = SpeckleRenderOptions().electrons_per_dn, py::arg("read_noise") = 0.0,
+      py::arg("noise_seed") = 1, py::arg("num_threads") = 0,
+      (std::string("(ir uint8 (H, W), depth float32 (H, W) metres NaN = no surface, lit uint8 (H, W) 255 where the "
+                   "pattern reaches the pixel's scene point) of `scene` seen by projector.camera at ir_from_world "
+                   "(None = identity).") +
+       kRenderDoc)
+          .c_str());
 
-  m.def("speckle_reference", [](const SpeckleProjector& projector, double z0, bool noise, int supersampling,
-                                double pattern_level, double ambient, double blur_sigma, bool falloff,
-                                double falloff_distance, double electrons_per_dn, double read_noise,
-                                std::uint64_t noise_seed, int num_threads) {
-    const SpeckleRenderOptions o = RenderOptions(supersampling, pattern_level, ambient, blur_sigma, falloff,
-                                                 falloff_distance, electrons_per_dn, read_noise, noise_seed, num_threads);
-    cv::Mat ref;
-    {
-      py::gil_scoped_release release;
-      ref = SpeckleReference(projector, z0, o, noise);
-    }
-    return ToArray(ref);
-  }, py::arg("projector"), py::arg("z0") = 1.0, py::arg("noise") = false,
-     py::arg("supersampling") = SpeckleRenderOptions().supersampling,
-     py::arg("pattern_level") = SpeckleRenderOptions().pattern_level, py::arg("ambient") = SpeckleRenderOptions().ambient,
-     py::arg("blur_sigma") = SpeckleRenderOptions().blur_sigma, py::arg("falloff") = false,
-     py::arg("falloff_distance") = SpeckleRenderOptions().falloff_distance,
-     py::arg("electrons_per_dn") = SpeckleRenderOptions().electrons_per_dn, py::arg("read_noise") = 0.0,
-     py::arg("noise_seed") = 1, py::arg("num_threads") = 0,
-     (std::string("The reference image (uint8 (H, W)): the pattern on a white fronto-parallel plane at z0 metres, "
-                  "rendered by the same camera; noise-free unless noise=True.") + kRenderDoc).c_str());
+  m.def(
+      "speckle_reference",
+      [](const SpeckleProjector& projector, double z0, bool noise, int supersampling, double pattern_level,
+         double ambient, double blur_sigma, bool falloff, double falloff_distance, double electrons_per_dn,
+         double read_noise, std::uint64_t noise_seed, int num_threads) {
+        const SpeckleRenderOptions o =
+            RenderOptions(supersampling, pattern_level, ambient, blur_sigma, falloff, falloff_distance,
+                          electrons_per_dn, read_noise, noise_seed, num_threads);
+        cv::Mat ref;
+        {
+          py::gil_scoped_release release;
+          ref = SpeckleReference(projector, z0, o, noise);
+        }
+        return ToArray(ref);
+      },
+      py::arg("projector"), py::arg("z0") = 1.0, py::arg("noise") = false,
+      py::arg("supersampling") = SpeckleRenderOptions().supersampling,
+      py::arg("pattern_level") = SpeckleRenderOptions().pattern_level,
+      py::arg("ambient") = SpeckleRenderOptions().ambient, py::arg("blur_sigma") = SpeckleRenderOptions().blur_sigma,
+      py::arg("falloff") = false, py::arg("falloff_distance") = SpeckleRenderOptions().falloff_distance,
+      py::arg("electrons_per_dn") = SpeckleRenderOptions().electrons_per_dn, py::arg("read_noise") = 0.0,
+      py::arg("noise_seed") = 1, py::arg("num_threads") = 0,
+      (std::string("The reference image (uint8 (H, W)): the pattern on a white fronto-parallel plane at z0 metres, "
+                   "rendered by the same camera; noise-free unless noise=True.") +
+       kRenderDoc)
+          .c_str());
 
   py::class_<SpeckleDecoder>(m, "SpeckleDecoder", R"doc(
 Speckle decoder: matches an IR image against the reference image along rows (IR = left, reference = right) with
@@ -259,18 +282,18 @@ stream: the matcher's buffers are reused.
                        int block_size, py::handle census, int paths, int p1, int p2, double uniqueness, double lr_check,
                        bool subpixel, int speckle_size, double speckle_range, int normalize_window,
                        double normalize_eps, int num_threads) {
-             return SpeckleDecoder({f, b, z0}, DecodeOptions(method, z_min, z_max, block_size, census, paths, p1, p2,
-                                                             uniqueness, lr_check, subpixel, speckle_size,
-                                                             speckle_range, normalize_window, normalize_eps,
-                                                             num_threads));
+             return SpeckleDecoder(
+                 {f, b, z0},
+                 DecodeOptions(method, z_min, z_max, block_size, census, paths, p1, p2, uniqueness, lr_check, subpixel,
+                               speckle_size, speckle_range, normalize_window, normalize_eps, num_threads));
            }),
            py::arg("f") = 580.0, py::arg("b") = 0.075, py::arg("z0") = 1.0, py::arg("method") = "block",
            py::arg("z_min") = SpeckleDecodeOptions().z_min, py::arg("z_max") = SpeckleDecodeOptions().z_max,
            py::arg("block_size") = SpeckleDecodeOptions::DefaultBlock().block_size,
            py::arg("census") = py::make_tuple(SpeckleDecodeOptions::DefaultSGM().census_width,
                                               SpeckleDecodeOptions::DefaultSGM().census_height),
-           py::arg("paths") = SpeckleDecodeOptions::DefaultSGM().paths, py::arg("p1") = SpeckleDecodeOptions::DefaultSGM().p1,
-           py::arg("p2") = SpeckleDecodeOptions::DefaultSGM().p2,
+           py::arg("paths") = SpeckleDecodeOptions::DefaultSGM().paths,
+           py::arg("p1") = SpeckleDecodeOptions::DefaultSGM().p1, py::arg("p2") = SpeckleDecodeOptions::DefaultSGM().p2,
            py::arg("uniqueness") = SpeckleDecodeOptions::DefaultBlock().uniqueness,
            py::arg("lr_check") = SpeckleDecodeOptions::DefaultBlock().lr_check, py::arg("subpixel") = true,
            py::arg("speckle_size") = SpeckleDecodeOptions::DefaultBlock().speckle_size,
@@ -284,34 +307,40 @@ stream: the matcher's buffers are reused.
       .def_property_readonly("f", [](const SpeckleDecoder& d) { return d.geometry().focal; })
       .def_property_readonly("b", [](const SpeckleDecoder& d) { return d.geometry().baseline; })
       .def_property_readonly("z0", [](const SpeckleDecoder& d) { return d.geometry().z0; })
-      .def_property_readonly("method", [](const SpeckleDecoder& d) {
-        return d.options().method == SpeckleMatcher::kBlock ? "block" : "sgm";
-      })
+      .def_property_readonly(
+          "method",
+          [](const SpeckleDecoder& d) { return d.options().method == SpeckleMatcher::kBlock ? "block" : "sgm"; })
       .def_property_readonly("z_min", [](const SpeckleDecoder& d) { return d.options().z_min; })
       .def_property_readonly("z_max", [](const SpeckleDecoder& d) { return d.options().z_max; })
       .def_property_readonly("min_disparity", &SpeckleDecoder::min_disparity)
       .def_property_readonly("num_disparities", &SpeckleDecoder::num_disparities);
 
-  m.def("kinect_raw_to_depth_image", [](py::handle raw) {
-    py::object keep;
-    const cv::Mat r = AsImage(raw, "raw", &keep);
-    cv::Mat out;
-    {
-      py::gil_scoped_release release;
-      out = KinectRawToDepth(r);
-    }
-    return ToArray(out);
-  }, py::arg("raw"), "uint16 (H, W) raw 11-bit Kinect disparity -> float32 metres (NaN = none).");
-  m.def("depth_to_kinect_raw_image", [](py::handle depth) {
-    py::object keep;
-    const cv::Mat d = AsImage(depth, "depth", &keep);
-    cv::Mat out;
-    {
-      py::gil_scoped_release release;
-      out = DepthToKinectRaw(d);
-    }
-    return ToArray(out);
-  }, py::arg("depth"), "float32 (H, W) metres (NaN or 0 = none) -> uint16 raw 11-bit Kinect disparity (2047 = none).");
+  m.def(
+      "kinect_raw_to_depth_image",
+      [](py::handle raw) {
+        py::object keep;
+        const cv::Mat r = AsImage(raw, "raw", &keep);
+        cv::Mat out;
+        {
+          py::gil_scoped_release release;
+          out = KinectRawToDepth(r);
+        }
+        return ToArray(out);
+      },
+      py::arg("raw"), "uint16 (H, W) raw 11-bit Kinect disparity -> float32 metres (NaN = none).");
+  m.def(
+      "depth_to_kinect_raw_image",
+      [](py::handle depth) {
+        py::object keep;
+        const cv::Mat d = AsImage(depth, "depth", &keep);
+        cv::Mat out;
+        {
+          py::gil_scoped_release release;
+          out = DepthToKinectRaw(d);
+        }
+        return ToArray(out);
+      },
+      py::arg("depth"), "float32 (H, W) metres (NaN or 0 = none) -> uint16 raw 11-bit Kinect disparity (2047 = none).");
   m.def("kinect_raw_to_depth_scalar", [](double raw) { return KinectRawToDepth(raw); }, py::arg("raw"));
   m.def("depth_to_kinect_raw_scalar", [](double z) { return DepthToKinectRaw(z); }, py::arg("z"));
   m.attr("KINECT_RAW_C1") = KinectRawModel().c1;

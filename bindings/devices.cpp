@@ -49,9 +49,7 @@ py::array FrameData(const Frame& f) {
       shape = {static_cast<py::ssize_t>(f.stride)};
       strides = {1};
       break;
-    default:
-      strides.push_back(1);
-      break;
+    default: strides.push_back(1); break;
   }
   auto* owner = new std::shared_ptr<const std::uint8_t>(f.data);
   py::capsule base(owner, [](void* p) { delete static_cast<std::shared_ptr<const std::uint8_t>*>(p); });
@@ -85,11 +83,16 @@ ModeRequest AsModeRequest(py::handle obj, const std::string& stream) {
     py::dict d = py::reinterpret_borrow<py::dict>(obj);
     for (auto item : d) {
       const std::string key = py::str(item.first);
-      if (key == "width") r.width = as_int(item.second, "width");
-      else if (key == "height") r.height = as_int(item.second, "height");
-      else if (key == "fps") r.fps = as_fps(item.second);
-      else if (key == "format") r.format = PixelFormatFromName(py::str(item.second));
-      else throw py::value_error(name + ": unknown key '" + key + "' (expected width, height, fps, format)");
+      if (key == "width")
+        r.width = as_int(item.second, "width");
+      else if (key == "height")
+        r.height = as_int(item.second, "height");
+      else if (key == "fps")
+        r.fps = as_fps(item.second);
+      else if (key == "format")
+        r.format = PixelFormatFromName(py::str(item.second));
+      else
+        throw py::value_error(name + ": unknown key '" + key + "' (expected width, height, fps, format)");
     }
     return r;
   }
@@ -174,13 +177,14 @@ void init_devices(py::module_& m) {
                     "Host monotonic clock (time.monotonic()) in seconds when the frame arrived.")
       .def_readonly("index", &Frame::index, "The driver's frame number.")
       .def_readonly("sensor", &Frame::sensor, "Which camera of a multi-camera device (stereo rig: 0 left, 1 right).")
-      .def_property_readonly("depth_scale",
-                             [](const Frame& f) -> py::object {
-                               if (f.format == PixelFormat::kDepth1mm) return py::float_(0.001);
-                               if (f.format == PixelFormat::kDepth100um) return py::float_(0.0001);
-                               return py::none();
-                             },
-                             "Metres per depth unit (0.001 or 0.0001); None for non-metric frames.")
+      .def_property_readonly(
+          "depth_scale",
+          [](const Frame& f) -> py::object {
+            if (f.format == PixelFormat::kDepth1mm) return py::float_(0.001);
+            if (f.format == PixelFormat::kDepth100um) return py::float_(0.0001);
+            return py::none();
+          },
+          "Metres per depth unit (0.001 or 0.0001); None for non-metric frames.")
       .def("__repr__", [](const Frame& f) {
         return std::string("Frame(") + StreamName(f.stream) + ", " + std::to_string(f.width) + "x" +
                std::to_string(f.height) + " " + PixelFormatName(f.format) + ", index " + std::to_string(f.index) +
@@ -190,18 +194,21 @@ void init_devices(py::module_& m) {
   py::class_<FrameSet>(m, "FrameSet", "The frames of one instant, one per started stream.")
       .def_readonly("index", &FrameSet::index, "Counts frame sets since start(); a gap means sets were dropped.")
       .def_readonly("frames", &FrameSet::frames)
-      .def_property_readonly("depth", [](const FrameSet& s) -> py::object {
-        const Frame* f = s.Find(StreamType::kDepth);
-        return f ? py::cast(*f) : py::none();
-      })
-      .def_property_readonly("color", [](const FrameSet& s) -> py::object {
-        const Frame* f = s.Find(StreamType::kColor);
-        return f ? py::cast(*f) : py::none();
-      })
-      .def_property_readonly("ir", [](const FrameSet& s) -> py::object {
-        const Frame* f = s.Find(StreamType::kIr);
-        return f ? py::cast(*f) : py::none();
-      })
+      .def_property_readonly("depth",
+                             [](const FrameSet& s) -> py::object {
+                               const Frame* f = s.Find(StreamType::kDepth);
+                               return f ? py::cast(*f) : py::none();
+                             })
+      .def_property_readonly("color",
+                             [](const FrameSet& s) -> py::object {
+                               const Frame* f = s.Find(StreamType::kColor);
+                               return f ? py::cast(*f) : py::none();
+                             })
+      .def_property_readonly("ir",
+                             [](const FrameSet& s) -> py::object {
+                               const Frame* f = s.Find(StreamType::kIr);
+                               return f ? py::cast(*f) : py::none();
+                             })
       .def_property_readonly(
           "left",
           [](const FrameSet& s) -> py::object {
@@ -225,9 +232,8 @@ void init_devices(py::module_& m) {
              if (!f) throw py::key_error("no '" + name + "' frame in this set");
              return *f;
            })
-      .def("__contains__", [](const FrameSet& s, const std::string& name) {
-        return s.Find(StreamFromName(name)) != nullptr;
-      })
+      .def("__contains__",
+           [](const FrameSet& s, const std::string& name) { return s.Find(StreamFromName(name)) != nullptr; })
       .def("__len__", [](const FrameSet& s) { return s.frames.size(); })
       .def(
           "__iter__", [](const FrameSet& s) { return py::make_iterator(s.frames.begin(), s.frames.end()); },
@@ -274,12 +280,13 @@ void init_devices(py::module_& m) {
                                               "An open camera. Use as a context manager; iterate for frame sets.")
       .def_property_readonly("info", &Device::Info, py::return_value_policy::copy)
       .def_property_readonly("uri", [](const Device& d) { return d.Info().uri; })
-      .def_property_readonly("streams", [](const Device& d) { return StreamsByName(d.Info()); },
-                             "{'depth': StreamInfo, ...}: each stream with its modes.")
+      .def_property_readonly(
+          "streams", [](const Device& d) { return StreamsByName(d.Info()); },
+          "{'depth': StreamInfo, ...}: each stream with its modes.")
       .def(
           "start",
-          [](Device& d, py::object streams, py::object modes, bool registration, bool sync, bool mirror,
-             bool latest, std::size_t queue_size) {
+          [](Device& d, py::object streams, py::object modes, bool registration, bool sync, bool mirror, bool latest,
+             std::size_t queue_size) {
             StartOptions o;
             o.registration = registration, o.sync = sync, o.mirror = mirror, o.latest = latest;
             if (queue_size < 1) throw py::value_error("queue_size: expected at least 1");
@@ -311,10 +318,11 @@ void init_devices(py::module_& m) {
           "(width, height[, fps[, format]]) | dict}; registration: depth warped to colour; sync: hardware frame "
           "sync; mirror: flip left-right; latest: read() returns the newest set and discards older ones; "
           "queue_size: sets kept in queue mode before the oldest is dropped (counted in stats).")
-      .def("stop", [](Device& d) {
-        py::gil_scoped_release release;
-        d.Stop();
-      })
+      .def("stop",
+           [](Device& d) {
+             py::gil_scoped_release release;
+             d.Stop();
+           })
       .def_property_readonly("is_streaming", &Device::IsStreaming)
       .def_property_readonly("active_modes",
                              [](const Device& d) {
@@ -341,19 +349,19 @@ void init_devices(py::module_& m) {
            })
       .def_property_readonly("stats", &Device::Stats)
       .def(
-          "intrinsics",
-          [](const Device& d, const std::string& stream) { return d.Intrinsics(StreamFromName(stream)); },
+          "intrinsics", [](const Device& d, const std::string& stream) { return d.Intrinsics(StreamFromName(stream)); },
           py::arg("stream"),
           "The stream's CameraModel in its active (or default) mode: the device's calibration if it has one, "
           "else a pinhole from the sensor's fields of view.")
       .def("controls", &Device::Controls)
       .def("get_control", &Device::GetControl, py::arg("name"))
-      .def("set_control",
-           [](Device& d, const std::string& name, double value) {
-             py::gil_scoped_release release;
-             d.SetControl(name, value);
-           },
-           py::arg("name"), py::arg("value"))
+      .def(
+          "set_control",
+          [](Device& d, const std::string& name, double value) {
+            py::gil_scoped_release release;
+            d.SetControl(name, value);
+          },
+          py::arg("name"), py::arg("value"))
       .def(
           "start_recording",
           [](Device& d, const std::string& path) {
@@ -361,14 +369,16 @@ void init_devices(py::module_& m) {
             d.StartRecording(path);
           },
           py::arg("path"), "Native recording of the started streams (OpenNI2: an .oni file).")
-      .def("stop_recording", [](Device& d) {
-        py::gil_scoped_release release;
-        d.StopRecording();
-      })
-      .def("close", [](Device& d) {
-        py::gil_scoped_release release;
-        d.Close();
-      })
+      .def("stop_recording",
+           [](Device& d) {
+             py::gil_scoped_release release;
+             d.StopRecording();
+           })
+      .def("close",
+           [](Device& d) {
+             py::gil_scoped_release release;
+             d.Close();
+           })
       .def("__enter__", [](py::object self) { return self; })
       .def(
           "__exit__",
@@ -401,21 +411,24 @@ void init_devices(py::module_& m) {
                                 "Writes frame sets as 16-bit / RGB PNGs plus frames.csv (the portable format).")
       .def(py::init<const std::string&, bool, std::size_t>(), py::arg("directory"), py::arg("overwrite") = false,
            py::arg("max_pending") = 64)
-      .def("set_intrinsics",
-           [](DirectoryRecorder& r, const std::string& stream, const CameraModel& cam) {
-             r.SetIntrinsics(StreamFromName(stream), cam);
-           },
-           py::arg("stream"), py::arg("camera"))
-      .def("write",
-           [](DirectoryRecorder& r, const FrameSet& set) {
+      .def(
+          "set_intrinsics",
+          [](DirectoryRecorder& r, const std::string& stream, const CameraModel& cam) {
+            r.SetIntrinsics(StreamFromName(stream), cam);
+          },
+          py::arg("stream"), py::arg("camera"))
+      .def(
+          "write",
+          [](DirectoryRecorder& r, const FrameSet& set) {
+            py::gil_scoped_release release;
+            r.Write(set);
+          },
+          py::arg("frames"), "Queues a frame set; PNG encoding runs on a background thread (no pixel copy).")
+      .def("close",
+           [](DirectoryRecorder& r) {
              py::gil_scoped_release release;
-             r.Write(set);
-           },
-           py::arg("frames"), "Queues a frame set; PNG encoding runs on a background thread (no pixel copy).")
-      .def("close", [](DirectoryRecorder& r) {
-        py::gil_scoped_release release;
-        r.Close();
-      })
+             r.Close();
+           })
       .def_property_readonly("sets_written", &DirectoryRecorder::sets_written)
       .def_property_readonly("directory", &DirectoryRecorder::directory)
       .def("__enter__", [](py::object self) { return self; })

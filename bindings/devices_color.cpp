@@ -22,8 +22,10 @@ int BayerCode(std::string pattern) {
   if (pattern == "bggr") return cv::COLOR_BayerRG2RGB;
   if (pattern == "grbg") return cv::COLOR_BayerGB2RGB;
   if (pattern == "gbrg") return cv::COLOR_BayerGR2RGB;
-  throw py::value_error("pattern: expected 'rggb', 'bggr', 'grbg' or 'gbrg' (the top-left 2x2 block, row by row), "
-                        "got '" + pattern + "'");
+  throw py::value_error(
+      "pattern: expected 'rggb', 'bggr', 'grbg' or 'gbrg' (the top-left 2x2 block, row by row), "
+      "got '" +
+      pattern + "'");
 }
 
 std::string Shape(const cv::Mat& m) {

@@ -12,8 +12,8 @@ namespace {
 // A new exception class stereorig.<name> with the given bases, stored on the module.
 py::object MakeException(py::module_& m, const char* name, const char* doc, py::tuple bases) {
   const std::string qualified = std::string("stereorig.") + name;
-  py::object type = py::reinterpret_steal<py::object>(
-      PyErr_NewExceptionWithDoc(qualified.c_str(), doc, bases.ptr(), nullptr));
+  py::object type =
+      py::reinterpret_steal<py::object>(PyErr_NewExceptionWithDoc(qualified.c_str(), doc, bases.ptr(), nullptr));
   if (!type) throw py::error_already_set();
   m.attr(name) = type;
   return type;
@@ -26,23 +26,35 @@ void init_errors(py::module_& m) {
   // Every class derives from stereorig.Error and from the built-in a Python user would catch:
   // argument and file-content problems are ValueErrors, device and I/O faults OSErrors.
   static PyObject* error = MakeException(m, "Error", "Base of every error stereorig raises on purpose.",
-                                          py::make_tuple(py::handle(PyExc_Exception))).release().ptr();
+                                         py::make_tuple(py::handle(PyExc_Exception)))
+                               .release()
+                               .ptr();
   static PyObject* invalid =
       MakeException(m, "InvalidArgumentError", "An argument of the wrong size, range or combination.",
-                    py::make_tuple(py::handle(PyExc_ValueError), py::handle(error))).release().ptr();
+                    py::make_tuple(py::handle(PyExc_ValueError), py::handle(error)))
+          .release()
+          .ptr();
   static PyObject* format_error =
       MakeException(m, "FormatError", "A calibration or image file that cannot be read or written as asked.",
-                    py::make_tuple(py::handle(invalid))).release().ptr();
+                    py::make_tuple(py::handle(invalid)))
+          .release()
+          .ptr();
   static PyObject* calibration_error =
       MakeException(m, "CalibrationError", "A calibration problem: too few views, degenerate geometry, ...",
-                    py::make_tuple(py::handle(invalid))).release().ptr();
+                    py::make_tuple(py::handle(invalid)))
+          .release()
+          .ptr();
   static PyObject* device_error =
       MakeException(m, "DeviceError", "A device or I/O fault: missing, unplugged, timeout, unwritable path.",
-                    py::make_tuple(py::handle(PyExc_OSError), py::handle(error))).release().ptr();
+                    py::make_tuple(py::handle(PyExc_OSError), py::handle(error)))
+          .release()
+          .ptr();
 
   static PyObject* device_timeout =
       MakeException(m, "DeviceTimeout", "No frame arrived in time (a DeviceError and a TimeoutError).",
-                    py::make_tuple(py::handle(device_error), py::handle(PyExc_TimeoutError))).release().ptr();
+                    py::make_tuple(py::handle(device_error), py::handle(PyExc_TimeoutError)))
+          .release()
+          .ptr();
 
   py::register_exception_translator([](std::exception_ptr p) {
     try {

@@ -26,20 +26,29 @@ and an optional stereo rectification.
       .def_readwrite("cameras", &Calibration::cameras)
       .def_readwrite("cam_from_prev", &Calibration::cam_from_prev)
       .def_readwrite("rectification", &Calibration::rectification)
-      .def_property_readonly("format", [](const Calibration& c) { return std::string(CalibrationFormatName(c.format)); });
+      .def_property_readonly("format",
+                             [](const Calibration& c) { return std::string(CalibrationFormatName(c.format)); });
 
   m.def("load_calibration", [](const std::string& path) { return LoadCalibration(path); }, py::arg("path"));
-  m.def("load_camera", [](const std::string& path, int index) { return LoadCamera(path, index); }, py::arg("path"),
-        py::arg("index") = 0);
-  m.def("save_calibration", [](const Calibration& c, const std::string& path, const std::string& format) {
-    SaveCalibration(c, path, ParseCalibrationFormat(format));
-  }, py::arg("calibration"), py::arg("path"), py::arg("format") = "auto");
-  m.def("save_camera", [](const CameraModel& c, const std::string& path, const std::string& format) {
-    SaveCamera(c, path, ParseCalibrationFormat(format));
-  }, py::arg("camera"), py::arg("path"), py::arg("format") = "auto");
-  m.def("detect_calibration_format", [](const std::string& path) {
-    return std::string(CalibrationFormatName(DetectCalibrationFormat(path)));
-  }, py::arg("path"));
+  m.def(
+      "load_camera", [](const std::string& path, int index) { return LoadCamera(path, index); }, py::arg("path"),
+      py::arg("index") = 0);
+  m.def(
+      "save_calibration",
+      [](const Calibration& c, const std::string& path, const std::string& format) {
+        SaveCalibration(c, path, ParseCalibrationFormat(format));
+      },
+      py::arg("calibration"), py::arg("path"), py::arg("format") = "auto");
+  m.def(
+      "save_camera",
+      [](const CameraModel& c, const std::string& path, const std::string& format) {
+        SaveCamera(c, path, ParseCalibrationFormat(format));
+      },
+      py::arg("camera"), py::arg("path"), py::arg("format") = "auto");
+  m.def(
+      "detect_calibration_format",
+      [](const std::string& path) { return std::string(CalibrationFormatName(DetectCalibrationFormat(path))); },
+      py::arg("path"));
 }
 
 }  // namespace stereorig::py_bindings

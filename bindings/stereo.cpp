@@ -17,7 +17,8 @@ cv::Mat AsStereoImage(py::handle obj, const char* name, py::object* keep) {
     a = py::array::ensure(obj);
   } catch (const py::error_already_set&) {
   }
-  if (!a || obj.is_none()) throw py::value_error(std::string(name) + ": expected a numpy image array (uint8 or uint16)");
+  if (!a || obj.is_none())
+    throw py::value_error(std::string(name) + ": expected a numpy image array (uint8 or uint16)");
   const auto dt = a.dtype();
   if (!dt.is(py::dtype::of<uint8_t>()) && !dt.is(py::dtype::of<uint16_t>()))
     throw py::value_error(std::string(name) + ": expected dtype uint8 or uint16, got " + std::string(py::str(dt)));
@@ -50,9 +51,9 @@ std::pair<int, int> CensusSize(py::handle census) {
   }
 }
 
-void SetMatchOptions(StereoMatchOptions* o, int min_disparity, int num_disparities, double uniqueness,
-                     double lr_check, bool subpixel, int speckle_size, double speckle_range, bool fill,
-                     int num_threads, const std::string& simd) {
+void SetMatchOptions(StereoMatchOptions* o, int min_disparity, int num_disparities, double uniqueness, double lr_check,
+                     bool subpixel, int speckle_size, double speckle_range, bool fill, int num_threads,
+                     const std::string& simd) {
   o->min_disparity = min_disparity;
   o->num_disparities = num_disparities;
   o->uniqueness = uniqueness;
@@ -124,14 +125,17 @@ Results are identical for every num_threads (0 = all cores) and simd level (ster
           py::arg("subpixel") = true, py::arg("speckle_size") = StereoMatchOptions().speckle_size,
           py::arg("speckle_range") = StereoMatchOptions().speckle_range, py::arg("fill") = true,
           py::arg("num_threads") = 0, py::arg("simd") = "auto")
-      .def("compute", [](const StereoSGM& s, py::handle left, py::handle right, bool return_confidence) {
-        return Run([&s](const cv::Mat& l, const cv::Mat& r, int f) { return s.Compute(l, r, f); }, left, right,
-                   return_confidence);
-      }, py::arg("left"), py::arg("right"), py::arg("return_confidence") = false, kComputeDoc)
+      .def(
+          "compute",
+          [](const StereoSGM& s, py::handle left, py::handle right, bool return_confidence) {
+            return Run([&s](const cv::Mat& l, const cv::Mat& r, int f) { return s.Compute(l, r, f); }, left, right,
+                       return_confidence);
+          },
+          py::arg("left"), py::arg("right"), py::arg("return_confidence") = false, kComputeDoc)
       .def_property_readonly("paths", [](const StereoSGM& s) { return s.options().paths; })
-      .def_property_readonly("census", [](const StereoSGM& s) {
-        return py::make_tuple(s.options().census_width, s.options().census_height);
-      })
+      .def_property_readonly(
+          "census",
+          [](const StereoSGM& s) { return py::make_tuple(s.options().census_width, s.options().census_height); })
       .def_property_readonly("p1", [](const StereoSGM& s) { return s.options().p1; })
       .def_property_readonly("p2", [](const StereoSGM& s) { return s.options().p2; })
       .def_property_readonly("p2_gradient", [](const StereoSGM& s) { return s.options().p2_gradient; })
@@ -143,8 +147,8 @@ Results are identical for every num_threads (0 = all cores) and simd level (ster
         return "StereoSGM(min_disparity=" + std::to_string(o.min_disparity) +
                ", num_disparities=" + std::to_string(o.num_disparities) + ", paths=" + std::to_string(o.paths) +
                ", census=(" + std::to_string(o.census_width) + ", " + std::to_string(o.census_height) +
-               "), p1=" + std::to_string(o.p1) + ", p2=" + std::to_string(o.p2) + ", fill=" + (o.fill ? "True" : "False") +
-               ")";
+               "), p1=" + std::to_string(o.p1) + ", p2=" + std::to_string(o.p2) +
+               ", fill=" + (o.fill ? "True" : "False") + ")";
       });
   AddMatchProperties<decltype(sgm), StereoSGMOptions>(sgm);
 
@@ -163,32 +167,39 @@ fill). A baseline and a matcher for very small CPUs.
            return StereoBlockMatcher(o);
          }),
          py::arg("min_disparity") = 0, py::arg("num_disparities") = 64, py::arg("block_size") = 9,
-         py::arg("uniqueness") = StereoMatchOptions().uniqueness, py::arg("lr_check") = 1.0,
-         py::arg("subpixel") = true, py::arg("speckle_size") = StereoMatchOptions().speckle_size,
+         py::arg("uniqueness") = StereoMatchOptions().uniqueness, py::arg("lr_check") = 1.0, py::arg("subpixel") = true,
+         py::arg("speckle_size") = StereoMatchOptions().speckle_size,
          py::arg("speckle_range") = StereoMatchOptions().speckle_range, py::arg("fill") = true,
          py::arg("num_threads") = 0, py::arg("simd") = "auto")
-      .def("compute", [](const StereoBlockMatcher& s, py::handle left, py::handle right, bool return_confidence) {
-        return Run([&s](const cv::Mat& l, const cv::Mat& r, int f) { return s.Compute(l, r, f); }, left, right,
-                   return_confidence);
-      }, py::arg("left"), py::arg("right"), py::arg("return_confidence") = false, kComputeDoc)
+      .def(
+          "compute",
+          [](const StereoBlockMatcher& s, py::handle left, py::handle right, bool return_confidence) {
+            return Run([&s](const cv::Mat& l, const cv::Mat& r, int f) { return s.Compute(l, r, f); }, left, right,
+                       return_confidence);
+          },
+          py::arg("left"), py::arg("right"), py::arg("return_confidence") = false, kComputeDoc)
       .def_property_readonly("block_size", [](const StereoBlockMatcher& s) { return s.options().block_size; });
   AddMatchProperties<decltype(bm), StereoBlockOptions>(bm);
 
   m.def("stereo_simd_targets", &StereoSimdTargets,
         "SIMD code paths of the stereo matchers this CPU runs, best first; the last is the portable one.");
-  m.def("reproject_image_to_3d", [](py::handle disparity, py::handle Q) {
-    py::object keep;
-    const cv::Mat d = AsImage(disparity, "disparity", &keep);
-    const Eigen::Matrix4d q = AsMatrix(Q, "Q", 4, 4);
-    cv::Mat out;
-    {
-      py::gil_scoped_release release;
-      out = ReprojectImageTo3D(d, q);
-    }
-    return ToArray(out);
-  }, py::arg("disparity"), py::arg("Q"),
-  "(H, W, 3) float32 points (X, Y, Z) = (Q @ [x, y, d, 1]) dehomogenised, like cv2.reprojectImageTo3D; NaN where "
-  "the disparity is NaN or W is 0. disparity: (H, W) float32. Q: the 4x4 reprojection matrix of the rectified pair.");
+  m.def(
+      "reproject_image_to_3d",
+      [](py::handle disparity, py::handle Q) {
+        py::object keep;
+        const cv::Mat d = AsImage(disparity, "disparity", &keep);
+        const Eigen::Matrix4d q = AsMatrix(Q, "Q", 4, 4);
+        cv::Mat out;
+        {
+          py::gil_scoped_release release;
+          out = ReprojectImageTo3D(d, q);
+        }
+        return ToArray(out);
+      },
+      py::arg("disparity"), py::arg("Q"),
+      "(H, W, 3) float32 points (X, Y, Z) = (Q @ [x, y, d, 1]) dehomogenised, like cv2.reprojectImageTo3D; NaN where "
+      "the disparity is NaN or W is 0. disparity: (H, W) float32. Q: the 4x4 reprojection matrix of the rectified "
+      "pair.");
 }
 
 }  // namespace stereorig::py_bindings

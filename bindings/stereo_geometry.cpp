@@ -64,44 +64,49 @@ void init_stereo_geometry(py::module_& m) {
       },
       py::arg("left_points"), py::arg("right_points"), py::arg("method") = "ransac", py::arg("threshold") = 1.0,
       py::arg("confidence") = 0.999, py::arg("max_iterations") = 10000, py::arg("seed") = 0);
-  m.def("fundamental_seven_point",
-        [](py::handle left, py::handle right) {
-          std::vector<py::array_t<double>> out;
-          for (const auto& F : FundamentalSevenPoint(AsPoints2d(left, "left_points"), AsPoints2d(right, "right_points")))
-            out.push_back(ToNumpy(F));
-          return out;
-        },
-        py::arg("left_points"), py::arg("right_points"));
-  m.def("sampson_distances",
-        [](py::handle F, py::handle left, py::handle right) {
-          const std::vector<double> d =
-              SampsonDistances(AsMatrix3(F, "F"), AsPoints2d(left, "left_points"), AsPoints2d(right, "right_points"));
-          return py::array_t<double>(d.size(), d.data());
-        },
-        py::arg("F"), py::arg("left_points"), py::arg("right_points"));
-  m.def("epilines",
-        [](py::handle points, int which_image, py::handle F) {
-          Require(which_image == 1 || which_image == 2, "which_image", "1 (points in the left image) or 2 (right)");
-          return Rows<3>(EpipolarLines(AsMatrix3(F, "F"), AsPoints2d(points, "points"), which_image));
-        },
-        py::arg("points"), py::arg("which_image"), py::arg("F"));
-  m.def("essential_from_fundamental",
-        [](py::handle F, py::handle K1, py::handle K2) {
-          return ToNumpy(EssentialFromFundamental(AsMatrix3(F, "F"), AsMatrix3(K1, "K_left"), AsMatrix3(K2, "K_right")));
-        },
-        py::arg("F"), py::arg("K_left"), py::arg("K_right"));
-  m.def("decompose_essential",
-        [](py::handle E) {
-          const EssentialDecomposition d = DecomposeEssential(AsMatrix3(E, "E"));
-          return std::make_tuple(ToNumpy(d.R1), ToNumpy(d.R2), ToNumpy(d.t));
-        },
-        py::arg("E"));
+  m.def(
+      "fundamental_seven_point",
+      [](py::handle left, py::handle right) {
+        std::vector<py::array_t<double>> out;
+        for (const auto& F : FundamentalSevenPoint(AsPoints2d(left, "left_points"), AsPoints2d(right, "right_points")))
+          out.push_back(ToNumpy(F));
+        return out;
+      },
+      py::arg("left_points"), py::arg("right_points"));
+  m.def(
+      "sampson_distances",
+      [](py::handle F, py::handle left, py::handle right) {
+        const std::vector<double> d =
+            SampsonDistances(AsMatrix3(F, "F"), AsPoints2d(left, "left_points"), AsPoints2d(right, "right_points"));
+        return py::array_t<double>(d.size(), d.data());
+      },
+      py::arg("F"), py::arg("left_points"), py::arg("right_points"));
+  m.def(
+      "epilines",
+      [](py::handle points, int which_image, py::handle F) {
+        Require(which_image == 1 || which_image == 2, "which_image", "1 (points in the left image) or 2 (right)");
+        return Rows<3>(EpipolarLines(AsMatrix3(F, "F"), AsPoints2d(points, "points"), which_image));
+      },
+      py::arg("points"), py::arg("which_image"), py::arg("F"));
+  m.def(
+      "essential_from_fundamental",
+      [](py::handle F, py::handle K1, py::handle K2) {
+        return ToNumpy(EssentialFromFundamental(AsMatrix3(F, "F"), AsMatrix3(K1, "K_left"), AsMatrix3(K2, "K_right")));
+      },
+      py::arg("F"), py::arg("K_left"), py::arg("K_right"));
+  m.def(
+      "decompose_essential",
+      [](py::handle E) {
+        const EssentialDecomposition d = DecomposeEssential(AsMatrix3(E, "E"));
+        return std::make_tuple(ToNumpy(d.R1), ToNumpy(d.R2), ToNumpy(d.t));
+      },
+      py::arg("E"));
   m.def(
       "recover_pose",
       [](py::handle E, py::handle left, py::handle right, py::handle K1, py::handle K2, double max_depth) {
-        const RelativePose p = RecoverPose(AsMatrix3(E, "E"), AsPoints2d(left, "left_points"),
-                                           AsPoints2d(right, "right_points"), AsMatrix3(K1, "K_left"),
-                                           AsMatrix3(K2, "K_right"), max_depth);
+        const RelativePose p =
+            RecoverPose(AsMatrix3(E, "E"), AsPoints2d(left, "left_points"), AsPoints2d(right, "right_points"),
+                        AsMatrix3(K1, "K_left"), AsMatrix3(K2, "K_right"), max_depth);
         return std::make_tuple(ToNumpy(p.right_from_left.R), ToNumpy(p.right_from_left.t), Mask(p.in_front));
       },
       py::arg("E"), py::arg("left_points"), py::arg("right_points"), py::arg("K_left"), py::arg("K_right"),

@@ -11,9 +11,7 @@ namespace {
 
 std::tuple<int, int, int, int> Roi(const PixelRect& r) { return {r.x, r.y, r.width, r.height}; }
 
-Rigid3d AsPose(py::handle R, py::handle T) {
-  return Rigid3d(AsMatrix3(R, "R"), AsVector3(T, "T"));
-}
+Rigid3d AsPose(py::handle R, py::handle T) { return Rigid3d(AsMatrix3(R, "R"), AsVector3(T, "T")); }
 
 }  // namespace
 
@@ -57,8 +55,8 @@ void init_stereo_rectify(py::module_& m) {
         UncalibratedRectification u;
         {
           py::gil_scoped_release release;
-          u = StereoRectifyUncalibrated(l.data(), r.data(), static_cast<std::size_t>(l.shape(0)), Fm, s.width,
-                                        s.height, threshold);
+          u = StereoRectifyUncalibrated(l.data(), r.data(), static_cast<std::size_t>(l.shape(0)), Fm, s.width, s.height,
+                                        threshold);
         }
         py::array_t<bool> inliers(static_cast<py::ssize_t>(u.inliers.size()));
         for (std::size_t i = 0; i < u.inliers.size(); ++i) inliers.mutable_data()[i] = u.inliers[i] != 0;
@@ -72,18 +70,19 @@ void init_stereo_rectify(py::module_& m) {
   py::class_<StereoRectifier>(m, "StereoRectifier", "Rectification maps of both cameras, built once; call it on pairs.")
       .def(py::init<const CameraModel&, const CameraModel&, const StereoRectifyResult&>(), py::arg("left"),
            py::arg("right"), py::arg("rectification"))
-      .def("__call__",
-           [](const StereoRectifier& s, py::handle left, py::handle right) {
-             py::object kl, kr;
-             const cv::Mat l = AsImage(left, "left", &kl), r = AsImage(right, "right", &kr);
-             std::pair<cv::Mat, cv::Mat> out;
-             {
-               py::gil_scoped_release release;
-               out = s(l, r);
-             }
-             return std::make_tuple(ToArray(out.first), ToArray(out.second));
-           },
-           py::arg("left"), py::arg("right"))
+      .def(
+          "__call__",
+          [](const StereoRectifier& s, py::handle left, py::handle right) {
+            py::object kl, kr;
+            const cv::Mat l = AsImage(left, "left", &kl), r = AsImage(right, "right", &kr);
+            std::pair<cv::Mat, cv::Mat> out;
+            {
+              py::gil_scoped_release release;
+              out = s(l, r);
+            }
+            return std::make_tuple(ToArray(out.first), ToArray(out.second));
+          },
+          py::arg("left"), py::arg("right"))
       .def_property_readonly("rectification", &StereoRectifier::rectification);
 }
 

@@ -5,6 +5,7 @@
    robot apps get.
 Each checks what an app sees: find_package(stereorig CONFIG), the headers, the shared library.
 """
+
 from __future__ import annotations
 
 import shutil
@@ -51,8 +52,21 @@ def wheel_compiler() -> list[str]:
 def standalone_install() -> Path:
     build, prefix = ROOT / "build" / "standalone", ROOT / "build" / "install"
     shutil.rmtree(prefix, ignore_errors=True)
-    run([CMAKE, "-S", str(ROOT), "-B", str(build), *NINJA, "-DCMAKE_BUILD_TYPE=Release", *wheel_compiler(),
-         "-DSTEREORIG_BUILD_PYTHON=OFF", "-DSTEREORIG_BUILD_TESTS=OFF", f"-DCMAKE_INSTALL_PREFIX={prefix}"])
+    run(
+        [
+            CMAKE,
+            "-S",
+            str(ROOT),
+            "-B",
+            str(build),
+            *NINJA,
+            "-DCMAKE_BUILD_TYPE=Release",
+            *wheel_compiler(),
+            "-DSTEREORIG_BUILD_PYTHON=OFF",
+            "-DSTEREORIG_BUILD_TESTS=OFF",
+            f"-DCMAKE_INSTALL_PREFIX={prefix}",
+        ]
+    )
     run([CMAKE, "--build", str(build)])
     run([CMAKE, "--install", str(build)])
     return prefix

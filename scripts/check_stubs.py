@@ -3,6 +3,7 @@
 Regenerates the stub of the built extension with pybind11-stubgen and compares it with the committed one;
 `python scripts/check_stubs.py --write` refreshes the committed file after an API change.
 """
+
 from __future__ import annotations
 
 import subprocess
@@ -16,9 +17,20 @@ STUB = ROOT / "python" / "stereorig" / "_core.pyi"
 
 def generate() -> str:
     with tempfile.TemporaryDirectory() as out:
-        subprocess.run([sys.executable, "-m", "pybind11_stubgen", "stereorig._core", "-o", out,
-                        "--numpy-array-use-type-var", "--exit-code"],
-                       check=True, cwd=tempfile.gettempdir())
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "pybind11_stubgen",
+                "stereorig._core",
+                "-o",
+                out,
+                "--numpy-array-use-type-var",
+                "--exit-code",
+            ],
+            check=True,
+            cwd=tempfile.gettempdir(),
+        )
         return fix_up((Path(out) / "stereorig" / "_core.pyi").read_text())
 
 
@@ -35,14 +47,16 @@ EXCEPTIONS = {
 
 
 def fix_up(text: str) -> str:
-    lines = [ln for ln in text.splitlines() if not (ln.startswith("from stereorig import ") and
-                                                  ln.split()[-1] in EXCEPTIONS)]
+    lines = [
+        ln for ln in text.splitlines() if not (ln.startswith("from stereorig import ") and ln.split()[-1] in EXCEPTIONS)
+    ]
     at = next(i for i, ln in enumerate(lines) if ln.startswith("__all__"))
     classes = [f"class {name}({bases}):\n    ..." for name, bases in EXCEPTIONS.items()]
-    lines[at + 1:at + 1] = classes
+    lines[at + 1 : at + 1] = classes
     out = "\n".join(lines) + "\n"
-    out = out.replace("__hash__: typing.ClassVar[None] = None",
-                      "__hash__: typing.ClassVar[None]  # type: ignore[assignment]")
+    out = out.replace(
+        "__hash__: typing.ClassVar[None] = None", "__hash__: typing.ClassVar[None]  # type: ignore[assignment]"
+    )
     return out.replace("arg0: tuple)", "arg0: tuple[typing.Any, ...])")
 
 
@@ -56,9 +70,21 @@ def main() -> int:
         print(f"{STUB} is stale: run `.venv/bin/python scripts/check_stubs.py --write`", file=sys.stderr)
         return 1
     # mypy --strict on the package sources with their stubs, and on a typed user script.
-    subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", "--cache-dir", "/dev/null",
-                    str(ROOT / "python" / "stereorig"), str(ROOT / "examples" / "python")],
-                   check=True, cwd=ROOT)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mypy",
+            "--strict",
+            "--no-incremental",
+            "--cache-dir",
+            "/dev/null",
+            str(ROOT / "python" / "stereorig"),
+            str(ROOT / "examples" / "python"),
+        ],
+        check=True,
+        cwd=ROOT,
+    )
     print("stubs: current; mypy --strict accepts examples/python")
     return 0
 

@@ -11,6 +11,7 @@ host seconds of the recording, which paces the replay; TIMESTAMP: the Kinect's 3
 ``P6 640 480 255\\n`` + 640x480 RGB; ``a`` (.dump): the 12 bytes of a freenect_raw_tilt_state (int16
 accelerometer x, y, z in counts of 1/819 g; int8 tilt angle in half degrees; a pad byte; int32 status).
 """
+
 from __future__ import annotations
 
 import glob
@@ -107,8 +108,14 @@ class DumpWriter:
         assert rgb.shape == (HEIGHT, WIDTH, 3)
         self._write("r", rectime, timestamp, "ppm", b"P6 640 480 255\n", rgb.tobytes())
 
-    def tilt(self, rectime: float, timestamp: int, accel_counts: tuple[int, int, int], tilt_half_degrees: int,
-             status: int = 0) -> None:
+    def tilt(
+        self,
+        rectime: float,
+        timestamp: int,
+        accel_counts: tuple[int, int, int],
+        tilt_half_degrees: int,
+        status: int = 0,
+    ) -> None:
         """accel_counts: raw accelerometer counts (819 per g); status 0 stopped, 1 at limit, 4 moving."""
         payload = struct.pack("=hhhbxi", *accel_counts, tilt_half_degrees, status)
         assert len(payload) == 12
@@ -117,8 +124,7 @@ class DumpWriter:
     def index_line(self, line: str) -> None:
         self.lines.append(line)
 
-    def standard_sets(self, sets: int, first_ts: int = 1_000_000, first_rectime: float = 1.0,
-                      first_k: int = 0) -> None:
+    def standard_sets(self, sets: int, first_ts: int = 1_000_000, first_rectime: float = 1.0, first_k: int = 0) -> None:
         """``sets`` frame sets of the scene, 1/30 s apart: depth k at first_ts + k * 2,000,000 ticks, its
         colour 1000 ticks (and 1 ms of RECTIME) later."""
         for i in range(sets):

@@ -19,6 +19,7 @@ the same board cell is one colour (cells are convex, so the whole pixel is insid
 (those a board edge crosses, a few percent) are supersampled. ``adaptive=False`` supersamples every pixel instead
 (slow, kept to test the shortcut).
 """
+
 from __future__ import annotations
 
 import math

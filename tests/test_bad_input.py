@@ -1,4 +1,5 @@
 """Hostile input through every Python entry point: a typed error naming the argument, never a crash."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -29,32 +30,74 @@ CASES: list[tuple[str, Callable[[], Any], type, str]] = [
     ("4-d image", lambda: CAM.undistort(np.zeros((480, 640, 3, 1), np.uint8)), ValueError, "image"),
     ("int64 image", lambda: CAM.undistort([[1, 2], [3, 4]]), TypeError, "image"),
     ("sizeless camera new K", lambda: stereorig.CameraModel(K, size=(1, 1)).optimal_new_K(0), ValueError, "size"),
-    ("folding distortion new K", lambda: stereorig.CameraModel(K, [-5, 0, 0, 0, 0], size=(640, 480)).optimal_new_K(1),
-     ValueError, "distortion"),
+    (
+        "folding distortion new K",
+        lambda: stereorig.CameraModel(K, [-5, 0, 0, 0, 0], size=(640, 480)).optimal_new_K(1),
+        ValueError,
+        "distortion",
+    ),
     ("NaN alpha", lambda: CAM.optimal_new_K(float("nan")), ValueError, "alpha"),
     ("NaN dist", lambda: stereorig.CameraModel(K, [np.nan, 0, 0, 0, 0], size=(640, 480)), ValueError, "dist"),
     ("huge size", lambda: stereorig.CameraModel(K, size=(1 << 40, 5)), ValueError, "size"),
     ("string size", lambda: stereorig.CameraModel(K, size="ab"), TypeError, "size"),
-    ("negative camera index", lambda: stereorig.load_camera(DATA / "left_intrinsics.yml", -1), stereorig.FormatError, "-1"),
+    (
+        "negative camera index",
+        lambda: stereorig.load_camera(DATA / "left_intrinsics.yml", -1),
+        stereorig.FormatError,
+        "-1",
+    ),
     ("folder as file", lambda: stereorig.load_camera("/tmp"), stereorig.FormatError, "directory"),
     ("endless file", lambda: stereorig.load_camera("/dev/zero"), stereorig.FormatError, "16 MiB"),
     ("image as calibration", lambda: stereorig.load_camera(DATA / "left01.jpg"), stereorig.FormatError, "left01.jpg"),
-    ("write into missing folder", lambda: stereorig.save_camera(CAM, "/nonexistent/x.yaml"), stereorig.FormatError, "x.yaml"),
+    (
+        "write into missing folder",
+        lambda: stereorig.save_camera(CAM, "/nonexistent/x.yaml"),
+        stereorig.FormatError,
+        "x.yaml",
+    ),
     ("calibration as image", lambda: stereorig.imread(DATA / "left_intrinsics.yml"), stereorig.FormatError, "image"),
     ("folder as image", lambda: stereorig.imread("/tmp"), stereorig.DeviceError, "directory"),
-    ("float image to png", lambda: stereorig.imwrite("/tmp/stereorig-x.png", np.ones((4, 4), np.float32)), ValueError, "image"),
-    ("unknown image extension", lambda: stereorig.imwrite("/tmp/x.qqq", np.ones((4, 4), np.uint8)), stereorig.Error, "x.qqq"),
-    ("image into missing folder", lambda: stereorig.imwrite("/nonexistent/x.png", np.ones((4, 4), np.uint8)),
-     stereorig.DeviceError, "x.png"),
+    (
+        "float image to png",
+        lambda: stereorig.imwrite("/tmp/stereorig-x.png", np.ones((4, 4), np.float32)),
+        ValueError,
+        "image",
+    ),
+    (
+        "unknown image extension",
+        lambda: stereorig.imwrite("/tmp/x.qqq", np.ones((4, 4), np.uint8)),
+        stereorig.Error,
+        "x.qqq",
+    ),
+    (
+        "image into missing folder",
+        lambda: stereorig.imwrite("/nonexistent/x.png", np.ones((4, 4), np.uint8)),
+        stereorig.DeviceError,
+        "x.png",
+    ),
     ("imread mode", lambda: stereorig.imread(DATA / "left01.jpg", "foo"), ValueError, "mode"),
     ("NaN rvec", lambda: stereorig.rodrigues_to_matrix([np.nan, 0, 0]), ValueError, "rvec"),
     ("overflowing rvec", lambda: stereorig.rodrigues_to_matrix([1e300, 0, 0]), ValueError, "rvec"),
     ("NaN Euler angle", lambda: stereorig.euler_to_matrix(float("nan"), 0, 0), ValueError, "psi"),
     ("short t", lambda: stereorig.Rigid3(np.eye(3), [1, 2]), ValueError, "t"),
-    ("two pixels for one ray", lambda: stereorig.pixel_ray(CAM, stereorig.Rigid3(), np.ones((2, 2))), ValueError, "pixel"),
-    ("bad pickle state", lambda: stereorig.CameraModel.__new__(stereorig.CameraModel).__setstate__((1, 2)), ValueError, "pickle"),
-    ("empty calibration", lambda: stereorig.save_calibration(stereorig.Calibration(), "/tmp/stereorig-empty.yaml"),
-     stereorig.FormatError, "nothing to write"),
+    (
+        "two pixels for one ray",
+        lambda: stereorig.pixel_ray(CAM, stereorig.Rigid3(), np.ones((2, 2))),
+        ValueError,
+        "pixel",
+    ),
+    (
+        "bad pickle state",
+        lambda: stereorig.CameraModel.__new__(stereorig.CameraModel).__setstate__((1, 2)),
+        ValueError,
+        "pickle",
+    ),
+    (
+        "empty calibration",
+        lambda: stereorig.save_calibration(stereorig.Calibration(), "/tmp/stereorig-empty.yaml"),
+        stereorig.FormatError,
+        "nothing to write",
+    ),
 ]
 
 

@@ -3,6 +3,7 @@
 Solver parity with cv::calibrateCamera and the covariance formula are checked in C++ (cpp/tests/calib), where
 OpenCV is available; here the whole Python pipeline is judged against known cameras.
 """
+
 from __future__ import annotations
 
 import glob
@@ -23,12 +24,34 @@ def plumb_bob_camera() -> stereorig.CameraModel:
     return stereorig.CameraModel(K, [-0.25, 0.08, 0.0008, -0.0004, -0.01], size=(640, 480))
 
 
-def rendered_set(camera: stereorig.CameraModel, n: int, seed: int, cols: int, rows: int, square: float,
-                 noise: float, blur: float, supersample: int = 4, **view_options: object) -> List[np.ndarray]:
+def rendered_set(
+    camera: stereorig.CameraModel,
+    n: int,
+    seed: int,
+    cols: int,
+    rows: int,
+    square: float,
+    noise: float,
+    blur: float,
+    supersample: int = 4,
+    **view_options: object,
+) -> List[np.ndarray]:
     views = random_views(camera, n, seed, cols=cols, rows=rows, square=square, **view_options)  # type: ignore[arg-type]
-    return [render_board(camera, R, t, cols, rows, square, blur_sigma=blur, noise_sigma=noise, seed=1000 * seed + i,
-                         supersample=supersample)
-            for i, (R, t) in enumerate(views)]
+    return [
+        render_board(
+            camera,
+            R,
+            t,
+            cols,
+            rows,
+            square,
+            blur_sigma=blur,
+            noise_sigma=noise,
+            seed=1000 * seed + i,
+            supersample=supersample,
+        )
+        for i, (R, t) in enumerate(views)
+    ]
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
@@ -133,8 +156,9 @@ def test_calibrate_camera_takes_opencv_layouts() -> None:
     assert r.rvecs.shape == (10, 3) and r.tvecs.shape == (10, 3) and r.covariance.shape == (9, 9)
     assert r.residuals[0].shape == (54, 2) and r.inliers[0].all()
     assert set(r.std) == set(r.param_names) == {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"}
-    held = stereorig.calibrate_camera(obj, img, (640, 480), zero_tangent_dist=True, num_radial=2,
-                                      fix_principal_point=True)
+    held = stereorig.calibrate_camera(
+        obj, img, (640, 480), zero_tangent_dist=True, num_radial=2, fix_principal_point=True
+    )
     assert list(held.camera.params[2:4]) == [319.5, 239.5] and list(held.camera.params[6:]) == [0.0, 0.0, 0.0]
     assert held.std["k3"] == 0 and not held.free["k3"]
     huber = stereorig.calibrate_camera(obj, img, (640, 480), robust="huber:0.5")

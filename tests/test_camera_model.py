@@ -1,4 +1,5 @@
 """CameraModel from Python: shapes, numbers, NaN policy, copies and errors."""
+
 from __future__ import annotations
 
 import pickle
@@ -63,7 +64,9 @@ def test_dtypes_and_layouts_give_same_result(camera: stereorig.CameraModel) -> N
     ref = camera.project(pts)
     np.testing.assert_array_equal(camera.project(np.asfortranarray(pts)), ref)
     np.testing.assert_array_equal(camera.project(np.hstack([pts, pts])[:, :3]), ref)  # strided view
-    np.testing.assert_allclose(camera.project(pts.astype(np.float32)), camera.project(pts.astype(np.float32).astype(float)))
+    np.testing.assert_allclose(
+        camera.project(pts.astype(np.float32)), camera.project(pts.astype(np.float32).astype(float))
+    )
     np.testing.assert_array_equal(camera.project(pts.tolist()), ref)
 
 
@@ -80,11 +83,13 @@ def test_jacobians_match_finite_differences(camera: stereorig.CameraModel) -> No
         np.testing.assert_allclose(d_point[:, :, k], fd, rtol=1e-6, atol=1e-4)
     K, dist = camera.K, camera.dist
     for k in range(len(camera.params)):
+
         def shifted(delta: float) -> np.ndarray:
             params = camera.params.copy()
             params[k] += delta
             Kp = np.array([[params[0], 0, params[2]], [0, params[1], params[3]], [0, 0, 1]])
             return stereorig.CameraModel(Kp, params[4:], size=camera.size, model=camera.model).project(p)
+
         fd = (shifted(h) - shifted(-h)) / (2 * h)
         np.testing.assert_allclose(d_params[:, :, k], fd, rtol=1e-5, atol=1e-4)
     assert K.shape == (3, 3) and len(dist) == len(camera.params) - 4
@@ -179,8 +184,12 @@ def test_pickle_equality_and_repr(camera: stereorig.CameraModel) -> None:
 
 
 def test_fisheye_alias() -> None:
-    cam = stereorig.CameraModel(np.eye(3) * [300, 300, 1] + [[0, 0, 320], [0, 0, 240], [0, 0, 0]],
-                                [0.0, 0.0, 0.0, 0.0], size=(640, 480), model="fisheye")
+    cam = stereorig.CameraModel(
+        np.eye(3) * [300, 300, 1] + [[0, 0, 320], [0, 0, 240], [0, 0, 0]],
+        [0.0, 0.0, 0.0, 0.0],
+        size=(640, 480),
+        model="fisheye",
+    )
     assert cam.model == "equidistant"
 
 

@@ -1,4 +1,5 @@
 """The ``stereorig`` command line, run as a subprocess: ``python -m stereorig`` and the installed script."""
+
 from __future__ import annotations
 
 import os
@@ -155,8 +156,11 @@ def test_convert_round_trip(cli: Run, tmp_path: Path) -> None:
     start = tmp_path / "a.yaml"
     stereorig.save_camera(plumb_bob(), start, "ros")
     reference = stereorig.load_camera(start)
-    chain = [(start, "opencv", tmp_path / "b.yml"), (tmp_path / "b.yml", "kalibr", tmp_path / "c.yaml"),
-             (tmp_path / "c.yaml", "ros", tmp_path / "d.yaml")]
+    chain = [
+        (start, "opencv", tmp_path / "b.yml"),
+        (tmp_path / "b.yml", "kalibr", tmp_path / "c.yaml"),
+        (tmp_path / "c.yaml", "ros", tmp_path / "d.yaml"),
+    ]
     for src, fmt, dst in chain:
         result = cli("convert", src, dst, "--format", fmt)
         assert result.returncode == 0, result.stderr
@@ -216,8 +220,9 @@ def rgb_png(tmp_path: Path) -> Path:
     return path
 
 
-def test_undistort_colour_and_gray(cli: Run, tmp_path: Path, opencv_data: Path, rgb_png: Path,
-                                   left_camera: stereorig.CameraModel) -> None:
+def test_undistort_colour_and_gray(
+    cli: Run, tmp_path: Path, opencv_data: Path, rgb_png: Path, left_camera: stereorig.CameraModel
+) -> None:
     calib = opencv_data / "left_intrinsics.yml"
     colour = left_camera.undistort(stereorig.imread(rgb_png))
     assert cli("undistort", "-c", calib, rgb_png, "-o", tmp_path / "rgb").returncode == 0
@@ -232,8 +237,9 @@ def test_undistort_colour_and_gray(cli: Run, tmp_path: Path, opencv_data: Path, 
     assert np.abs(grey.astype(np.float64) - bt601(colour)).max() <= 1.0
 
 
-def test_undistort_alpha(cli: Run, tmp_path: Path, opencv_data: Path, rgb_png: Path,
-                         left_camera: stereorig.CameraModel) -> None:
+def test_undistort_alpha(
+    cli: Run, tmp_path: Path, opencv_data: Path, rgb_png: Path, left_camera: stereorig.CameraModel
+) -> None:
     result = cli("undistort", "-c", opencv_data / "left_intrinsics.yml", rgb_png, "-o", tmp_path, "--alpha", "0.5")
     assert result.returncode == 0, result.stderr
     new_K, _ = left_camera.optimal_new_K(0.5)
@@ -280,12 +286,21 @@ ERRORS: List[Tuple[str, Args, int]] = [
     ("missing image", lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", t / "missing.png", "-o", t / "o"], 1),
     ("missing camera", lambda t, d: ["undistort", "-c", t / "missing.yml", d / "left01.jpg", "-o", t / "o"], 1),
     ("camera not calibration", lambda t, d: ["undistort", "-c", t / "notes.txt", d / "left01.jpg", "-o", t / "o"], 1),
-    ("no such camera index",
-     lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", d / "left01.jpg", "-o", t / "o", "--index", "3"], 1),
-    ("alpha out of range",
-     lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", d / "left01.jpg", "-o", t / "o", "--alpha", "2"], 2),
-    ("alpha not a number",
-     lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", d / "left01.jpg", "-o", t / "o", "--alpha", "x"], 2),
+    (
+        "no such camera index",
+        lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", d / "left01.jpg", "-o", t / "o", "--index", "3"],
+        1,
+    ),
+    (
+        "alpha out of range",
+        lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", d / "left01.jpg", "-o", t / "o", "--alpha", "2"],
+        2,
+    ),
+    (
+        "alpha not a number",
+        lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", d / "left01.jpg", "-o", t / "o", "--alpha", "x"],
+        2,
+    ),
     ("image of another size", lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", t / "small.png", "-o", t], 1),
     ("would overwrite input", lambda t, d: ["undistort", "-c", d / "left_intrinsics.yml", t / "same.png", "-o", t], 1),
 ]
@@ -299,8 +314,9 @@ def test_errors_are_one_line(cli: Run, tmp_path: Path, opencv_data: Path, args: 
     assert_one_line_error(cli(*args(tmp_path, opencv_data)), status)
 
 
-def test_ctrl_c_exits_130_quietly(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
-                                  opencv_data: Path) -> None:
+def test_ctrl_c_exits_130_quietly(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], opencv_data: Path
+) -> None:
     def interrupted(path: object) -> None:
         raise KeyboardInterrupt
 

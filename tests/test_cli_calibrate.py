@@ -1,4 +1,5 @@
 """``stereorig calibrate``: outputs, report keys, plots, and one-line errors."""
+
 from __future__ import annotations
 
 import glob
@@ -13,8 +14,9 @@ DATA = "/usr/share/doc/opencv-doc/examples/data"
 
 
 def cli(*args: object) -> "subprocess.CompletedProcess[str]":
-    return subprocess.run([sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True,
-                          timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True, timeout=300
+    )
 
 
 def left_images() -> list[str]:
@@ -23,8 +25,22 @@ def left_images() -> list[str]:
 
 def test_calibrate_writes_camera_report_and_plots(tmp_path: Path) -> None:
     out = tmp_path / "left.yaml"
-    r = cli("calibrate", "--size", "9x6", "--square", "0.025", *left_images(), "-o", out, "--report",
-            tmp_path / "report.json", "--plots", tmp_path / "plots", "--name", "left")
+    r = cli(
+        "calibrate",
+        "--size",
+        "9x6",
+        "--square",
+        "0.025",
+        *left_images(),
+        "-o",
+        out,
+        "--report",
+        tmp_path / "report.json",
+        "--plots",
+        tmp_path / "plots",
+        "--name",
+        "left",
+    )
     assert r.returncode == 0, r.stderr
     assert "RMS reprojection error" in r.stdout and "<- worst" in r.stdout and "coverage (ROS)" in r.stdout
     camera = stereorig.load_camera(out)
@@ -40,9 +56,26 @@ def test_calibrate_writes_camera_report_and_plots(tmp_path: Path) -> None:
 
 def test_calibrate_options_and_formats(tmp_path: Path) -> None:
     out = tmp_path / "cam.yml"
-    r = cli("calibrate", "-s", "9x6", "-q", "0.025", *left_images()[:8], "-o", out, "--format", "opencv",
-            "--zero-tangent-dist", "-k", "2", "--fix-aspect-ratio", "--robust", "huber:1.0",
-            "--reject-outliers", "4")
+    r = cli(
+        "calibrate",
+        "-s",
+        "9x6",
+        "-q",
+        "0.025",
+        *left_images()[:8],
+        "-o",
+        out,
+        "--format",
+        "opencv",
+        "--zero-tangent-dist",
+        "-k",
+        "2",
+        "--fix-aspect-ratio",
+        "--robust",
+        "huber:1.0",
+        "--reject-outliers",
+        "4",
+    )
     assert r.returncode == 0, r.stderr
     cam = stereorig.load_camera(out)
     assert cam.params[0] == cam.params[1] and list(cam.params[6:]) == [0.0, 0.0, 0.0]

@@ -1,4 +1,5 @@
 """``stereorig depth-error``: the table's numbers against the formula, the plot file, the rig, bad options."""
+
 from __future__ import annotations
 
 import subprocess
@@ -11,15 +12,18 @@ import stereorig
 
 
 def run_cli(*args: object) -> "subprocess.CompletedProcess[str]":
-    return subprocess.run([sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True, timeout=120
+    )
 
 
 def write_rig(path: Path, f: float, baseline: float) -> None:
     K = np.array([[f, 0, 319.5], [0, f, 239.5], [0, 0, 1.0]])
     cal = stereorig.Calibration()
-    cal.cameras = [stereorig.CameraModel(K, size=(640, 480), model="pinhole", name="left"),
-                   stereorig.CameraModel(K, size=(640, 480), model="pinhole", name="right")]
+    cal.cameras = [
+        stereorig.CameraModel(K, size=(640, 480), model="pinhole", name="left"),
+        stereorig.CameraModel(K, size=(640, 480), model="pinhole", name="right"),
+    ]
     cal.cam_from_prev = [stereorig.Rigid3(np.eye(3), np.array([-baseline, 0.0, 0.0]))]
     stereorig.save_calibration(cal, path, format="opencv")
 
@@ -45,8 +49,23 @@ def test_sensor_table_and_plot(tmp_path: Path) -> None:
 def test_rig_on_the_same_axes(tmp_path: Path) -> None:
     calib = tmp_path / "rig.yml"
     write_rig(calib, 700.0, 0.12)
-    r = run_cli("depth-error", "--focal", 580, "--baseline", 0.075, "--step", 0, "--rig", calib,
-                "--rig-sigma-d", 0.25, "--range", "0.5:5", "-o", tmp_path / "e.png")
+    r = run_cli(
+        "depth-error",
+        "--focal",
+        580,
+        "--baseline",
+        0.075,
+        "--step",
+        0,
+        "--rig",
+        calib,
+        "--rig-sigma-d",
+        0.25,
+        "--range",
+        "0.5:5",
+        "-o",
+        tmp_path / "e.png",
+    )
     assert r.returncode == 0, r.stderr
     t = table(r.stdout)
     assert t.shape[1] == 3  # no quantization column with --step 0; sensor and rig

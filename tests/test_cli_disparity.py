@@ -1,4 +1,5 @@
 """``stereorig disparity``: outputs, options, errors, and the rectify + point cloud path with a calibration."""
+
 from __future__ import annotations
 
 import subprocess
@@ -18,17 +19,21 @@ TEDDY = STEREO_DATA / "teddy"
 
 
 def run_cli(*args: object) -> "subprocess.CompletedProcess[str]":
-    return subprocess.run([sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True, timeout=120
+    )
 
 
 def test_disparity_pfm_and_png(tmp_path: Path) -> None:
-    r = run_cli("disparity", TEDDY / "left.png", TEDDY / "right.png", "-o", tmp_path / "d.pfm",
-                "--png", tmp_path / "d.png")
+    r = run_cli(
+        "disparity", TEDDY / "left.png", TEDDY / "right.png", "-o", tmp_path / "d.pfm", "--png", tmp_path / "d.png"
+    )
     assert r.returncode == 0, r.stderr
     d = stereorig.imread(tmp_path / "d.pfm")
     assert d.shape == (375, 450) and d.dtype == np.float32
-    expected = stereorig.StereoSGM().compute(stereorig.imread(TEDDY / "left.png"), stereorig.imread(TEDDY / "right.png"))
+    expected = stereorig.StereoSGM().compute(
+        stereorig.imread(TEDDY / "left.png"), stereorig.imread(TEDDY / "right.png")
+    )
     np.testing.assert_array_equal(d, expected)
     png = stereorig.imread(tmp_path / "d.png")
     assert png.shape == (375, 450, 3) and png.dtype == np.uint8
@@ -37,20 +42,41 @@ def test_disparity_pfm_and_png(tmp_path: Path) -> None:
 
 def test_options_reach_the_matcher(tmp_path: Path) -> None:
     out = tmp_path / "d.pfm"
-    assert main(["disparity", str(TEDDY / "left.png"), str(TEDDY / "right.png"), "-o", str(out),
-                 "--num-disparities", "48", "--min-disparity", "8", "--paths", "4", "--no-fill"]) == 0
+    assert (
+        main(
+            [
+                "disparity",
+                str(TEDDY / "left.png"),
+                str(TEDDY / "right.png"),
+                "-o",
+                str(out),
+                "--num-disparities",
+                "48",
+                "--min-disparity",
+                "8",
+                "--paths",
+                "4",
+                "--no-fill",
+            ]
+        )
+        == 0
+    )
     d = stereorig.imread(out)
     ref = stereorig.StereoSGM(min_disparity=8, num_disparities=48, paths=4, fill=False).compute(
-        stereorig.imread(TEDDY / "left.png"), stereorig.imread(TEDDY / "right.png"))
+        stereorig.imread(TEDDY / "left.png"), stereorig.imread(TEDDY / "right.png")
+    )
     np.testing.assert_array_equal(d, ref)
     assert np.isnan(d).any() and np.nanmin(d) >= 8 - 0.5
 
 
-@pytest.mark.parametrize("args, status, message", [
-    (["--paths", "6"], 2, "invalid choice"),
-    (["--num-disparities", "0"], 2, "positive integer"),
-    (["--cloud", "c.ply"], 2, "--cloud needs --calib"),
-])
+@pytest.mark.parametrize(
+    "args, status, message",
+    [
+        (["--paths", "6"], 2, "invalid choice"),
+        (["--num-disparities", "0"], 2, "positive integer"),
+        (["--cloud", "c.ply"], 2, "--cloud needs --calib"),
+    ],
+)
 def test_usage_errors(tmp_path: Path, args: List[str], status: int, message: str) -> None:
     r = run_cli("disparity", TEDDY / "left.png", TEDDY / "right.png", "-o", tmp_path / "d.pfm", *args)
     assert r.returncode == status and message in r.stderr and "Traceback" not in r.stderr
@@ -69,8 +95,10 @@ def write_stereo_calibration(path: Path, width: int, height: int, f: float, base
     """An ideal rectified pair (pinhole, identity rotations) saved with its rectification; returns Q."""
     K = np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1.0]])
     cal = stereorig.Calibration()
-    cal.cameras = [stereorig.CameraModel(K, size=(width, height), model="pinhole", name="left"),
-                   stereorig.CameraModel(K, size=(width, height), model="pinhole", name="right")]
+    cal.cameras = [
+        stereorig.CameraModel(K, size=(width, height), model="pinhole", name="left"),
+        stereorig.CameraModel(K, size=(width, height), model="pinhole", name="right"),
+    ]
     cal.cam_from_prev = [stereorig.Rigid3(np.eye(3), np.array([-baseline, 0.0, 0.0]))]
     rect = stereorig.StereoRectification()
     rect.R1 = np.eye(3)
@@ -94,8 +122,19 @@ def test_calib_rectifies_and_writes_cloud(tmp_path: Path) -> None:
     stereorig.imwrite(tmp_path / "r.png", right)
     calib = tmp_path / "stereo.yml"
     write_stereo_calibration(calib, 160, 120, 400.0, 0.1)
-    r = run_cli("disparity", tmp_path / "l.png", tmp_path / "r.png", "-o", tmp_path / "d.pfm", "--calib", calib,
-                "--cloud", tmp_path / "c.ply", "--num-disparities", "32")
+    r = run_cli(
+        "disparity",
+        tmp_path / "l.png",
+        tmp_path / "r.png",
+        "-o",
+        tmp_path / "d.pfm",
+        "--calib",
+        calib,
+        "--cloud",
+        tmp_path / "c.ply",
+        "--num-disparities",
+        "32",
+    )
     assert r.returncode == 0, r.stderr
     v = read_ply(tmp_path / "c.ply")
     assert len(v) > 0.9 * 160 * 120 and f"{len(v)} points" in r.stdout

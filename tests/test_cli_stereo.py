@@ -1,4 +1,5 @@
 """``stereorig stereo-calibrate`` and ``stereorig rectify``: files written, report keys, errors."""
+
 from __future__ import annotations
 
 import glob
@@ -15,8 +16,9 @@ DATA = "/usr/share/doc/opencv-doc/examples/data"
 
 
 def cli(*args: object) -> "subprocess.CompletedProcess[str]":
-    return subprocess.run([sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True,
-                          timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True, timeout=600
+    )
 
 
 def test_stereo_calibrate_then_rectify(tmp_path: Path) -> None:

@@ -1,4 +1,5 @@
 """stereorig.colour against independent implementations: numpy formulas and Python's colorsys."""
+
 from __future__ import annotations
 
 import colorsys
@@ -39,8 +40,8 @@ def bilinear_demosaic(raw: np.ndarray, pattern: str) -> np.ndarray:
         kernel = np.array([[1, 2, 1], [2, 4, 2], [1, 2, 1]], dtype=float)
         if name == "g":
             kernel = np.array([[0, 1, 0], [1, 4, 1], [0, 1, 0]], dtype=float)
-        num = sum(kernel[i, j] * values[i:i + h, j:j + w] for i in range(3) for j in range(3))
-        den = sum(kernel[i, j] * weights[i:i + h, j:j + w] for i in range(3) for j in range(3))
+        num = sum(kernel[i, j] * values[i : i + h, j : j + w] for i in range(3) for j in range(3))
+        den = sum(kernel[i, j] * weights[i : i + h, j : j + w] for i in range(3) for j in range(3))
         out[..., c] = np.where(mask > 0, raw, num / den)
     return out
 
@@ -58,7 +59,9 @@ def test_demosaic_matches_textbook_bilinear(pattern: str) -> None:
     for dy in range(2):
         for dx in range(2):
             c = "rgb".index(pattern[2 * dy + dx])
-            np.testing.assert_array_equal(got[2 + dy:-2:2, 2 + dx:-2:2, c], raw[2 + dy:-2:2, 2 + dx:-2:2])
+            np.testing.assert_array_equal(
+                got[2 + dy : -2 : 2, 2 + dx : -2 : 2, c], raw[2 + dy : -2 : 2, 2 + dx : -2 : 2]
+            )
 
 
 @pytest.mark.parametrize("pattern", colour.BAYER_PATTERNS)
@@ -87,8 +90,16 @@ def test_rgb_to_grey_is_bt601_luma() -> None:
 
 def test_rgb_to_hsv_matches_colorsys() -> None:
     rgb = RNG.integers(0, 256, size=(24, 32, 3)).astype(np.uint8)
-    rgb[0, :8] = [(255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 0), (128, 128, 128), (0, 0, 0), (255, 255, 255),
-                  (255, 0, 1)]  # primaries, grey (H = 0 by convention), black, white, a hue just below 360
+    rgb[0, :8] = [
+        (255, 0, 0),
+        (0, 255, 0),
+        (0, 0, 255),
+        (255, 255, 0),
+        (128, 128, 128),
+        (0, 0, 0),
+        (255, 255, 255),
+        (255, 0, 1),
+    ]  # primaries, grey (H = 0 by convention), black, white, a hue just below 360
     hsv = colour.rgb_to_hsv(rgb)
     assert hsv.shape == rgb.shape and hsv.dtype == np.float32
     want = np.array([[colorsys.rgb_to_hsv(*(px / 255.0)) for px in row] for row in rgb])

@@ -1,4 +1,5 @@
 """stereorig.coverage: ROS-style X / Y / size / skew scores, checked on hand-made geometry and rendered sets."""
+
 from __future__ import annotations
 
 import math

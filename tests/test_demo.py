@@ -1,4 +1,5 @@
 """``python -m stereorig.demo``: the outputs exist and have the right shapes."""
+
 from __future__ import annotations
 
 import subprocess
@@ -12,8 +13,9 @@ from stereorig import demo
 
 
 def run_demo(*args: object) -> "subprocess.CompletedProcess[str]":
-    return subprocess.run([sys.executable, "-m", "stereorig.demo", *map(str, args)], capture_output=True, text=True,
-                          timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "stereorig.demo", *map(str, args)], capture_output=True, text=True, timeout=300
+    )
 
 
 def test_demo_outputs(tmp_path: Path, opencv_data: Path) -> None:
@@ -40,7 +42,7 @@ def test_demo_outputs(tmp_path: Path, opencv_data: Path) -> None:
     middle = round(0.5 * 479)
     for x in (5, 640 + demo.SEPARATOR + 5):  # a reference line crosses both halves
         assert tuple(side[middle, x]) == demo.LINE_COLOUR
-    right = side[:, 640 + demo.SEPARATOR:, 0]
+    right = side[:, 640 + demo.SEPARATOR :, 0]
     assert np.array_equal(right[200:220, 200:220], expected[200:220, 200:220])  # away from the lines
 
 

@@ -2,6 +2,7 @@
 
 References are independent of the C++ code: the camera models' forward equations and a fixed-point inverse in
 numpy, a file parser written here, straightforward per-pixel registration in numpy, Monte Carlo noise."""
+
 from __future__ import annotations
 
 import math
@@ -203,8 +204,9 @@ def test_ply_round_trip(tmp_path: Path, small_cloud: Tuple[np.ndarray, np.ndarra
 
 
 @pytest.mark.parametrize("binary", [True, False])
-def test_pcd_round_trip_organized_and_not(tmp_path: Path, small_cloud: Tuple[np.ndarray, np.ndarray, np.ndarray],
-                                          binary: bool) -> None:
+def test_pcd_round_trip_organized_and_not(
+    tmp_path: Path, small_cloud: Tuple[np.ndarray, np.ndarray, np.ndarray], binary: bool
+) -> None:
     pts, rgb, nrm = small_cloud
     path = tmp_path / "c.pcd"
     assert stereorig.write_pcd(path, pts, rgb, nrm, binary=binary) == 20
@@ -244,8 +246,9 @@ def test_existing_write_ply_callers_and_errors(tmp_path: Path) -> None:
 
 
 # ---- registration -------------------------------------------------------------------------------------------
-def reference_depth_to_color(depth: np.ndarray, dcam: stereorig.CameraModel, ccam: stereorig.CameraModel,
-                             R: np.ndarray, t: np.ndarray) -> np.ndarray:
+def reference_depth_to_color(
+    depth: np.ndarray, dcam: stereorig.CameraModel, ccam: stereorig.CameraModel, R: np.ndarray, t: np.ndarray
+) -> np.ndarray:
     """Per-pixel forward splat in numpy: each depth pixel's square (its 4 corners unprojected at its depth) is
     projected into the colour camera; the colour pixel centres inside the corners' bounding box take the nearest Z."""
     h, w = depth.shape
@@ -347,8 +350,11 @@ def test_depth_uncertainty_formula_and_normalization() -> None:
     np.testing.assert_allclose(s[[0, 1, 3]], z[[0, 1, 3]] ** 2 * 0.1 / (580 * 0.075), rtol=1e-12)
     assert np.isnan(s[2])
     assert stereorig.depth_uncertainty(3.0, 580, 0.075, 0.8, disparity_scale=1 / 8) == pytest.approx(
-        stereorig.depth_uncertainty(3.0, 580, 0.075, 0.1))
-    assert stereorig.depth_quantization_step(4.0, 600, 0.2, 1.0) == pytest.approx(stereorig.depth_resolution(4.0, 600, 0.2))
+        stereorig.depth_uncertainty(3.0, 580, 0.075, 0.1)
+    )
+    assert stereorig.depth_quantization_step(4.0, 600, 0.2, 1.0) == pytest.approx(
+        stereorig.depth_resolution(4.0, 600, 0.2)
+    )
     with pytest.raises(ValueError, match="^z:"):
         stereorig.depth_uncertainty(-1.0, 580, 0.075, 0.1)
     with pytest.raises(ValueError, match="^baseline:"):

@@ -5,6 +5,7 @@ Ground truth: the cameras, poses and depth bias the views are rendered / simulat
 Parity of the extrinsics with cv::stereoCalibrate and of the fit with OpenCV's least squares is tested in C++
 (cpp/tests/depth/test_depth_calibration.cpp).
 """
+
 from __future__ import annotations
 
 import math
@@ -15,10 +16,12 @@ from render_board import random_views, render_board, true_corners
 
 import stereorig
 
-IR = stereorig.CameraModel(np.array([[580.0, 0, 319.3], [0, 581.0, 242.6], [0, 0, 1]]),
-                           [-0.12, 0.2, 0.0008, -0.0005, -0.08], size=(640, 480))
-COLOR = stereorig.CameraModel(np.array([[650.0, 0, 401.2], [0, 649.0, 298.7], [0, 0, 1]]),
-                              [0.07, -0.12, -0.0004, 0.0006, 0.0], size=(800, 600))
+IR = stereorig.CameraModel(
+    np.array([[580.0, 0, 319.3], [0, 581.0, 242.6], [0, 0, 1]]), [-0.12, 0.2, 0.0008, -0.0005, -0.08], size=(640, 480)
+)
+COLOR = stereorig.CameraModel(
+    np.array([[650.0, 0, 401.2], [0, 649.0, 298.7], [0, 0, 1]]), [0.07, -0.12, -0.0004, 0.0006, 0.0], size=(800, 600)
+)
 COLOR_FROM_DEPTH = stereorig.Rigid3(stereorig.rodrigues_to_matrix([0.004, -0.011, 0.003]), [-0.0252, 0.0009, 0.0014])
 KINECT_OFFSET = (-4.8, -3.9)
 COLS, ROWS, SQUARE = 7, 5, 0.06
@@ -40,7 +43,13 @@ def plane_depth(R: np.ndarray, t: np.ndarray, rng: np.random.Generator, *, float
     n = R[:, 2]
     z = (n @ t) / (rays @ n)
     q = (rays * z[:, None] - t) @ R  # board coordinates
-    on = (z > 0) & (q[:, 0] > -2 * SQUARE) & (q[:, 0] < COLS * SQUARE) & (q[:, 1] > -2 * SQUARE) & (q[:, 1] < ROWS * SQUARE)
+    on = (
+        (z > 0)
+        & (q[:, 0] > -2 * SQUARE)
+        & (q[:, 0] < COLS * SQUARE)
+        & (q[:, 1] > -2 * SQUARE)
+        & (q[:, 1] < ROWS * SQUARE)
+    )
     zm = bias(z) + 0.0015 * z * z * rng.normal(size=z.shape)
     if float_metres:
         return np.where(on, zm, np.nan).astype(np.float32).reshape(480, 640)
@@ -50,8 +59,12 @@ def plane_depth(R: np.ndarray, t: np.ndarray, rng: np.random.Generator, *, float
 def fits(camera: stereorig.CameraModel, R: np.ndarray, t: np.ndarray, margin: float = 12.0) -> bool:
     px = true_corners(camera, R, t, COLS, ROWS, SQUARE)
     w, h = camera.size
-    return bool(np.all(np.isfinite(px)) and np.all(px >= margin) and np.all(px[:, 0] <= w - 1 - margin)
-                and np.all(px[:, 1] <= h - 1 - margin))
+    return bool(
+        np.all(np.isfinite(px))
+        and np.all(px >= margin)
+        and np.all(px[:, 0] <= w - 1 - margin)
+        and np.all(px[:, 1] <= h - 1 - margin)
+    )
 
 
 def as_ir16(image: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -88,7 +101,7 @@ def bias_rms(correction: stereorig.DepthCorrection) -> tuple[float, float]:
     z = np.linspace(0.5, 4.0, 351)
     zm = bias(z)
     after = np.array([correction(v) for v in zm]) - z
-    return float(np.sqrt(np.mean((zm - z) ** 2))), float(np.sqrt(np.mean(after ** 2)))
+    return float(np.sqrt(np.mean((zm - z) ** 2))), float(np.sqrt(np.mean(after**2)))
 
 
 def rotation_deg(a: np.ndarray, b: np.ndarray) -> float:
@@ -114,14 +127,15 @@ def test_ir_to_8bit_stretches_between_percentiles() -> None:
 def test_calibrate_depth_camera_on_rendered_ir_and_colour(views: dict) -> None:
     # The farthest view is IR-only (no colour image): it still serves the IR calibration and the depth correction.
     color = views["color"][:-1] + [None]
-    cal = stereorig.calibrate_depth_camera(views["ir"], color, BOARD, depth_images=views["depth"],
-                                           depth_offset=KINECT_OFFSET)
+    cal = stereorig.calibrate_depth_camera(
+        views["ir"], color, BOARD, depth_images=views["depth"], depth_offset=KINECT_OFFSET
+    )
     assert len(cal.stereo.pair_names) == len(views["ir"]) - 1 and not cal.dropped
     assert len(cal.color_calibration.view_names) == len(views["ir"]) - 1
     t_err = np.linalg.norm(cal.color_from_depth.t - COLOR_FROM_DEPTH.t)
     r_err = rotation_deg(cal.color_from_depth.R, COLOR_FROM_DEPTH.R)
-    assert t_err < 1e-3, t_err          # the issue's criterion: 1 mm
-    assert r_err < 0.1, r_err           # and 0.1 degree
+    assert t_err < 1e-3, t_err  # the issue's criterion: 1 mm
+    assert r_err < 0.1, r_err  # and 0.1 degree
     assert cal.ir.size == (640, 480) and cal.color.size == (800, 600)
     assert abs(cal.ir.K[0, 0] - 580.0) < 2.0 and abs(cal.color.K[0, 2] - 401.2) < 2.0
     # The uint16 IR frames went in directly; the corners were found in all of them.
@@ -134,7 +148,9 @@ def test_calibrate_depth_camera_on_rendered_ir_and_colour(views: dict) -> None:
     assert len(fit.view_samples) == len(views["depth"])
     assert cal.depth_offset == KINECT_OFFSET
     report = cal.report()
-    assert {"color_from_depth", "depth_offset_px", "correction", "stereo", "correction_fit", "ir_calibration"} <= set(report)
+    assert {"color_from_depth", "depth_offset_px", "correction", "stereo", "correction_fit", "ir_calibration"} <= set(
+        report
+    )
     assert len(report["stereo"]["per_pair_rms"]) == len(views["ir"]) - 1
     # Applying it: the far view's board depth comes back to the truth.
     corrected = cal.apply_correction(views["depth"][-1])
@@ -160,8 +176,9 @@ def test_fit_from_known_planes_and_apply_float_depth() -> None:
         depths.append(plane_depth(R, t, rng, float_metres=True))
         poses.append(stereorig.Rigid3(R, t))
     for degree in (1, 2):
-        fit = stereorig.fit_depth_correction_from_planes(depths, poses, IR, BOARD, depth_offset=KINECT_OFFSET,
-                                                         degree=degree)
+        fit = stereorig.fit_depth_correction_from_planes(
+            depths, poses, IR, BOARD, depth_offset=KINECT_OFFSET, degree=degree
+        )
         before, after = bias_rms(fit.correction)
         assert after < 0.1 * before and after < 0.01 * before, (degree, before, after)
         assert abs(fit.correction.b - 1 / 1.02) < 3e-3

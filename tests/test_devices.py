@@ -1,6 +1,7 @@
 """The device API from Python, through the real OpenNI2 stack: Debian's own Dummy driver (opened by the URI
 "Dummy"), OpenNI2's recorder and its .oni playback driver. The C++ tests cover the backends' details; these
 check what Python users see: numpy frames without copies, timestamps, errors, the GIL, the command line."""
+
 from __future__ import annotations
 
 import csv
@@ -19,8 +20,9 @@ DUMMY = "openni2://Dummy"
 
 
 def run_cli(*args: object) -> "subprocess.CompletedProcess[str]":
-    return subprocess.run([sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True, timeout=120
+    )
 
 
 def test_backends_are_listed() -> None:
@@ -30,8 +32,7 @@ def test_backends_are_listed() -> None:
     assert isinstance(stereorig.list_devices(), list)  # no hardware here: may be empty, must not fail
 
 
-@pytest.mark.parametrize("uri, error", [("/dev/video0", ValueError), ("nosuch://0", ValueError),
-                                        (3, TypeError)])
+@pytest.mark.parametrize("uri, error", [("/dev/video0", ValueError), ("nosuch://0", ValueError), (3, TypeError)])
 def test_bad_uris(uri: object, error: type) -> None:
     with pytest.raises(error):
         stereorig.open(uri)  # type: ignore[arg-type]
@@ -124,7 +125,7 @@ def test_read_releases_the_gil() -> None:
             stop.set()
             t.join()
         assert elapsed > 0.1  # reads waited for the camera...
-        assert ticks > 1000   # ...while the other Python thread kept running
+        assert ticks > 1000  # ...while the other Python thread kept running
 
 
 def test_errors_after_stop_and_reopen() -> None:

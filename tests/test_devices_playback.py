@@ -1,5 +1,6 @@
 """playback:// and stereo:// from Python: a recording made from Debian's OpenNI2 Dummy camera with
 `stereorig record` replays the recorded pixels and timestamps; two recordings pair into a stereo rig."""
+
 from __future__ import annotations
 
 import csv
@@ -16,8 +17,12 @@ import stereorig
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("rec") / "dummy"
-    proc = subprocess.run([sys.executable, "-m", "stereorig", "record", "openni2://Dummy", "-o", str(out),
-                           "--frames", "8"], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "stereorig", "record", "openni2://Dummy", "-o", str(out), "--frames", "8"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     return out
 

@@ -1,4 +1,5 @@
 """Calibration files from Python: round trips, other readers, real files, malformed input, fuzzing."""
+
 from __future__ import annotations
 
 import os
@@ -60,8 +61,12 @@ def test_ros_file_has_ros_keys_and_types(tmp_path: Path) -> None:
     assert doc["image_width"] == 640 and doc["image_height"] == 480
     assert isinstance(doc["image_width"], int) and doc["camera_name"] == "left"
     assert doc["distortion_model"] == "plumb_bob"
-    for key, (rows, cols) in {"camera_matrix": (3, 3), "distortion_coefficients": (1, 5),
-                              "rectification_matrix": (3, 3), "projection_matrix": (3, 4)}.items():
+    for key, (rows, cols) in {
+        "camera_matrix": (3, 3),
+        "distortion_coefficients": (1, 5),
+        "rectification_matrix": (3, 3),
+        "projection_matrix": (3, 4),
+    }.items():
         m = doc[key]
         assert (m["rows"], m["cols"]) == (rows, cols), key
         assert len(m["data"]) == rows * cols and all(isinstance(x, float) for x in m["data"]), key
@@ -132,7 +137,10 @@ projection_matrix:
 @pytest.mark.parametrize(
     "mutate, key",
     [
-        (lambda s: s.replace("data: [500.0, 0.0, 320.0, 0.0, 500.0, 240.0, 0.0, 0.0, 1.0]", "data: [500.0, 0.0]"), "camera_matrix"),
+        (
+            lambda s: s.replace("data: [500.0, 0.0, 320.0, 0.0, 500.0, 240.0, 0.0, 0.0, 1.0]", "data: [500.0, 0.0]"),
+            "camera_matrix",
+        ),
         (lambda s: s.replace("distortion_model: plumb_bob", "distortion_model: kb8"), "distortion_model"),
         (lambda s: s.replace("data: [0.1, -0.2", "data: [.nan, -0.2"), "distortion_coefficients"),
         (lambda s: s.replace("image_width: 640", "image_width: wide"), "image_width"),

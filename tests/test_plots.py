@@ -1,4 +1,5 @@
 """stereorig.plots: the four calibration PNGs, drawn from an object with only the CameraCalibration contract."""
+
 from __future__ import annotations
 
 import struct
@@ -24,8 +25,21 @@ class FakeCalibration:
     """Exactly the attributes of /work/notes/calib_api.md's CameraCalibration, nothing else (slots)."""
 
     __slots__ = (
-        "camera", "rms", "per_view_rms", "image_size", "object_points", "image_points", "residuals", "inliers",
-        "rvecs", "tvecs", "param_names", "covariance", "std", "rejected", "view_names",
+        "camera",
+        "rms",
+        "per_view_rms",
+        "image_size",
+        "object_points",
+        "image_points",
+        "residuals",
+        "inliers",
+        "rvecs",
+        "tvecs",
+        "param_names",
+        "covariance",
+        "std",
+        "rejected",
+        "view_names",
     )
 
     def __init__(self, views: int = 12, seed: int = 0, rejected_view: int = 1) -> None:

@@ -4,6 +4,7 @@ Checked with means that do not share its code: analytic edge positions of a fron
 box filter makes a pixel's grey level its covered area), an independent saddle-point corner estimator, colours at
 projected square centres, and a pinhole rendering beside a distorted one.
 """
+
 from __future__ import annotations
 
 import math
@@ -165,12 +166,11 @@ def test_distortion_bends_straight_board_lines() -> None:
 
 def test_same_seed_same_image_other_seed_other_noise() -> None:
     cam = make_cameras()["rational_polynomial"]
-    (R, t), = random_views(cam, 1, seed=2)
+    ((R, t),) = random_views(cam, 1, seed=2)
     a = render_board(cam, R, t, COLS, ROWS, SQUARE, blur_sigma=0.7, noise_sigma=2.0, seed=42)
     b = render_board(cam, R, t, COLS, ROWS, SQUARE, blur_sigma=0.7, noise_sigma=2.0, seed=42)
     c = render_board(cam, R, t, COLS, ROWS, SQUARE, blur_sigma=0.7, noise_sigma=2.0, seed=43)
-    g = render_board(cam, R, t, COLS, ROWS, SQUARE, blur_sigma=0.7, noise_sigma=2.0,
-                     seed=np.random.default_rng(42))
+    g = render_board(cam, R, t, COLS, ROWS, SQUARE, blur_sigma=0.7, noise_sigma=2.0, seed=np.random.default_rng(42))
     assert a.dtype == np.uint8 and a.shape == (cam.height, cam.width)
     assert np.array_equal(a, b) and np.array_equal(a, g)
     assert np.mean(a != c) > 0.3
@@ -182,7 +182,7 @@ def test_same_seed_same_image_other_seed_other_noise() -> None:
 
 
 def test_edge_shortcut_equals_supersampling_every_pixel(camera: stereorig.CameraModel) -> None:
-    (R, t), = random_views(camera, 1, seed=4)
+    ((R, t),) = random_views(camera, 1, seed=4)
     # and the same board moved so that the image edge cuts it (a partial view: the paper's box is clipped)
     cut = (R, t + np.array([0.12, 0.05, 0.0]))
     for R_, t_ in ((R, t), cut):

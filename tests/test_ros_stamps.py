@@ -1,5 +1,6 @@
 """stereorig.ros.stamps without ROS: simulated device clocks with latency jitter, drift, restarts and the host
 clock, checked against the stamps the design promises (device intervals, lowest-latency offset, monotonic)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 from stereorig.ros.stamps import MonotonicStamps, StampMapper
 
 ROS_MINUS_HOST = 1.7e9  # the wall clock minus CLOCK_MONOTONIC, as on a machine up for a while
-TRUE_OFFSET = 5000.0    # host monotonic - device clock
+TRUE_OFFSET = 5000.0  # host monotonic - device clock
 
 
 def simulate(mapper: StampMapper, device: np.ndarray, latency: np.ndarray, rate: float = 1.0) -> np.ndarray:
@@ -62,8 +63,9 @@ def test_device_clock_restart_and_big_jumps_restart_the_window() -> None:
         mapper.update(float(t), TRUE_OFFSET + 1.0 + float(t) + 0.002, ROS_MINUS_HOST)
         if k == 0:
             assert mapper.resets == 1
-        assert mapper.to_ros_ns(float(t)) * 1e-9 == pytest.approx(ROS_MINUS_HOST + TRUE_OFFSET + 1.0 + t + 0.002,
-                                                                  abs=1e-6)
+        assert mapper.to_ros_ns(float(t)) * 1e-9 == pytest.approx(
+            ROS_MINUS_HOST + TRUE_OFFSET + 1.0 + t + 0.002, abs=1e-6
+        )
     assert mapper.to_ros_ns(0.0) > first[-1]
     before = mapper.offset_ns
     mapper.update(10 / 30.0, TRUE_OFFSET + 1.0 + 10 / 30.0 + 0.5, ROS_MINUS_HOST)  # half a second late: only latency
@@ -71,7 +73,8 @@ def test_device_clock_restart_and_big_jumps_restart_the_window() -> None:
     mapper.update(11 / 30.0, TRUE_OFFSET + 1.0 + 11 / 30.0 + 0.002, ROS_MINUS_HOST - 0.5)  # the ROS clock set back
     assert mapper.resets == 2  # more than max_step: taken at once, not slewed
     assert mapper.offset_ns is not None and mapper.offset_ns * 1e-9 == pytest.approx(
-        ROS_MINUS_HOST - 0.5 + TRUE_OFFSET + 1.002, abs=1e-6)
+        ROS_MINUS_HOST - 0.5 + TRUE_OFFSET + 1.002, abs=1e-6
+    )
 
 
 def test_host_clock_devices_map_without_latency() -> None:

@@ -1,4 +1,5 @@
 """Rotations and rigid transforms from Python, checked against closed-form math."""
+
 from __future__ import annotations
 
 import numpy as np

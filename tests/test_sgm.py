@@ -1,4 +1,5 @@
 """stereorig.StereoSGM / StereoBlockMatcher from Python: parameters, dtypes, shapes, errors, ground truth."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -37,8 +38,8 @@ def textured_pair(shift: int, width: int = 160, height: int = 100, seed: int = 0
     rng = np.random.default_rng(seed)
     base = rng.integers(0, 256, size=(height, width + 64), dtype=np.int64)
     base = (base + np.roll(base, 1, axis=1) + np.roll(base, 1, axis=0)) // 3
-    right = base[:, 32:32 + width].astype(np.uint8)
-    left = base[:, 32 - shift:32 - shift + width].astype(np.uint8)
+    right = base[:, 32 : 32 + width].astype(np.uint8)
+    left = base[:, 32 - shift : 32 - shift + width].astype(np.uint8)
     return left, right
 
 
@@ -117,19 +118,22 @@ def test_return_confidence(teddy: Pair) -> None:
     assert same(d, stereorig.StereoSGM(fill=False).compute(left, right))
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    ({"num_disparities": 0}, "num_disparities"),
-    ({"paths": 3}, "paths"),
-    ({"census": (4, 5)}, "census"),
-    ({"census": (9,)}, "census"),
-    ({"census": "big"}, "census"),
-    ({"p1": 50, "p2": 10}, "p2"),
-    ({"uniqueness": 1.0}, "uniqueness"),
-    ({"speckle_size": -1}, "speckle_size"),
-    ({"speckle_range": float("nan")}, "speckle_range"),
-    ({"simd": "avx1024"}, "simd"),
-    ({"num_threads": -1}, "num_threads"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"num_disparities": 0}, "num_disparities"),
+        ({"paths": 3}, "paths"),
+        ({"census": (4, 5)}, "census"),
+        ({"census": (9,)}, "census"),
+        ({"census": "big"}, "census"),
+        ({"p1": 50, "p2": 10}, "p2"),
+        ({"uniqueness": 1.0}, "uniqueness"),
+        ({"speckle_size": -1}, "speckle_size"),
+        ({"speckle_range": float("nan")}, "speckle_range"),
+        ({"simd": "avx1024"}, "simd"),
+        ({"num_threads": -1}, "num_threads"),
+    ],
+)
 def test_bad_parameters_name_the_argument(kwargs: Dict[str, Any], name: str) -> None:
     with pytest.raises(ValueError, match=f"^{name}:"):
         stereorig.StereoSGM(**kwargs)

@@ -2,6 +2,7 @@
 
 Parity with cv::stereoCalibrate (RMS, R, T) is tested in C++ (cpp/tests/calib/test_stereo_calibrate.cpp).
 """
+
 from __future__ import annotations
 
 import glob

@@ -3,6 +3,7 @@
 Parity with cv::findFundamentalMat, cv::recoverPose, cv::triangulatePoints and cv::stereoRectify is tested in C++
 (cpp/tests/stereo/test_epipolar.cpp, test_triangulate.cpp, test_rectify.cpp).
 """
+
 from __future__ import annotations
 
 import glob
@@ -38,7 +39,9 @@ def test_fundamental_pose_and_triangulation() -> None:
     good = np.setdiff1d(np.arange(len(left)), outliers)
     assert inliers[good].mean() >= 0.95 and inliers[outliers].mean() < 0.1
     # Epipolar lines of the exact points pass through their matches.
-    Ftrue = np.linalg.inv(K).T @ (np.array([[0, -T[2], T[1]], [T[2], 0, -T[0]], [-T[1], T[0], 0]]) @ R) @ np.linalg.inv(K)
+    Ftrue = (
+        np.linalg.inv(K).T @ (np.array([[0, -T[2], T[1]], [T[2], 0, -T[0]], [-T[1], T[0], 0]]) @ R) @ np.linalg.inv(K)
+    )
     lines = stereorig.epilines(left, 1, Ftrue)
     np.testing.assert_allclose(np.sum(lines[:, :2] ** 2, axis=1), 1.0)
     assert np.abs(np.sum(lines * np.c_[right, np.ones(len(right))], axis=1)).max() < 1e-6
@@ -72,7 +75,10 @@ def test_rectification_of_the_calibrated_opencv_rig() -> None:
     assert lc is not None and rc is not None
     dy = []
     for pl, pr in zip(lc.image_points, rc.image_points):
-        dy.append(rig.left.undistort_points(pl, rect.R1, rect.P1)[:, 1] - rig.right.undistort_points(pr, rect.R2, rect.P2)[:, 1])
+        dy.append(
+            rig.left.undistort_points(pl, rect.R1, rect.P1)[:, 1]
+            - rig.right.undistort_points(pr, rect.R2, rect.P2)[:, 1]
+        )
     assert np.sqrt(np.mean(np.concatenate(dy) ** 2)) < 0.2
     a, b = rect.rectify(stereorig.imread(left[0], "gray"), stereorig.imread(right[0], "gray"))
     assert a.shape == (480, 640) and a.dtype == np.uint8 and b.shape == a.shape

@@ -4,6 +4,7 @@ Ground truth is the ray caster's depth (checked itself against closed-form plane
 sigma_Z = Z^2 sigma_d / (f b) uses a sigma_d measured on a separate calibration scene (tilted plane at 2.5 m,
 other pattern and noise seeds); the tests then check the prediction at 1-4 m and on a box scene.
 """
+
 from __future__ import annotations
 
 import math
@@ -31,8 +32,9 @@ def tilted_plane(z: float, yaw: float = 20.0, pitch: float = 10.0) -> sl.Scene:
 def box_scene(z_wall: float = 3.0) -> sl.Scene:
     scene = sl.Scene().add_plane([0, 0, 1], z_wall, albedo=0.8)
     scene.add_box([0.4, 0.5, 0.4], center=[-0.35, 0.1, z_wall - 1.2])
-    scene.add_box([0.45, 0.35, 0.5], pose=stereorig.Rigid3(rotation(28.6, 17.2), [0.45, -0.15, z_wall - 0.6]),
-                  albedo=0.7)
+    scene.add_box(
+        [0.45, 0.35, 0.5], pose=stereorig.Rigid3(rotation(28.6, 17.2), [0.45, -0.15, z_wall - 0.6]), albedo=0.7
+    )
     return scene
 
 
@@ -53,7 +55,9 @@ def reachable(frame: sl.SpeckleFrame, z_min: float = 0.5, z_max: float = 5.0) ->
 
 def disparity_rms(depth: np.ndarray, frame: sl.SpeckleFrame) -> float:
     m = reachable(frame) & np.isfinite(depth)
-    err = sl.speckle_disparity_from_depth(depth[m], F, B, Z0) - sl.speckle_disparity_from_depth(frame.depth[m], F, B, Z0)
+    err = sl.speckle_disparity_from_depth(depth[m], F, B, Z0) - sl.speckle_disparity_from_depth(
+        frame.depth[m], F, B, Z0
+    )
     return float(np.sqrt(np.mean(err**2)))
 
 
@@ -86,8 +90,9 @@ def test_render_depth_matches_closed_form_for_any_camera(camera):
 
 def test_render_depth_with_pose():
     scene = sl.Scene().add_box([2.0, 2.0, 0.5], center=[0.0, 0.0, 1.75])  # front face at world z = 1.5
-    cam = stereorig.CameraModel(np.array([[580.0, 0, 319.5], [0, 580.0, 239.5], [0, 0, 1]]), size=(640, 480),
-                                model="pinhole")
+    cam = stereorig.CameraModel(
+        np.array([[580.0, 0, 319.5], [0, 580.0, 239.5], [0, 0, 1]]), size=(640, 480), model="pinhole"
+    )
     depth = scene.render_depth(cam, stereorig.Rigid3(np.eye(3), [0.0, 0.0, 0.5]))  # camera 0.5 m further back
     assert depth[240, 320] == pytest.approx(2.0, abs=1e-6)
     assert np.isnan(depth[0, 0])  # the corner ray passes beside the 2 m face at 2 m

@@ -3,6 +3,7 @@
 The accuracy of the corners (against cv::calibrateCamera, rendered boards, ChArUco drawn by OpenCV) is tested in
 C++ (cpp/tests/calib/test_detect.cpp); here the Python surface is checked against rendered ground truth.
 """
+
 from __future__ import annotations
 
 import numpy as np

@@ -10,6 +10,7 @@ standard it runs 640x480 at 30000/1001 fps. Its "100% Colorbar" test pattern has
 white, yellow, cyan, green, magenta, red, blue, black, each W/8 wide: decoded colours are checked at bar
 centres.
 """
+
 from __future__ import annotations
 
 import csv
@@ -30,8 +31,10 @@ import stereorig
 DEVICES = ["/dev/video0", "/dev/video1", "/dev/video2"]
 URI = "v4l2:///dev/video0"
 SVIDEO = "v4l2:///dev/video2"
-BARS = np.array([(255, 255, 255), (255, 255, 0), (0, 255, 255), (0, 255, 0), (255, 0, 255), (255, 0, 0),
-                 (0, 0, 255), (0, 0, 0)], dtype=float)
+BARS = np.array(
+    [(255, 255, 255), (255, 255, 0), (0, 255, 255), (0, 255, 0), (255, 0, 255), (255, 0, 0), (0, 0, 255), (0, 0, 0)],
+    dtype=float,
+)
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -64,7 +67,9 @@ def cam() -> Iterator[stereorig.Device]:
 def bar_samples(image: np.ndarray) -> np.ndarray:
     """Mean colour of a 9x9 patch at the centre of each of the eight bars, (8, C)."""
     h, w = image.shape[:2]
-    patches = [image[h // 2 - 4:h // 2 + 5, int((i + 0.5) * w / 8) - 4:int((i + 0.5) * w / 8) + 5] for i in range(8)]
+    patches = [
+        image[h // 2 - 4 : h // 2 + 5, int((i + 0.5) * w / 8) - 4 : int((i + 0.5) * w / 8) + 5] for i in range(8)
+    ]
     return np.array([p.reshape(-1, p.shape[2] if p.ndim == 3 else 1).mean(axis=0) for p in patches])
 
 
@@ -77,8 +82,14 @@ def test_enumeration_lists_both_vivid_capture_nodes_with_their_modes() -> None:
     assert set(info.streams) == {"color"}  # colour formats too: one colour stream
     stream = info.streams["color"]
     modes = set(stream.modes)
-    for size, fastest in [((320, 180), 60), ((640, 360), 40), ((640, 480), 25), ((1280, 720), 12.5),
-                          ((1920, 1080), 5), ((3840, 2160), 2)]:
+    for size, fastest in [
+        ((320, 180), 60),
+        ((640, 360), 40),
+        ((640, 480), 25),
+        ((1280, 720), 12.5),
+        ((1920, 1080), 5),
+        ((3840, 2160), 2),
+    ]:
         rates = [m.fps for m in stream.modes if (m.width, m.height) == size and m.format == "yuyv"]
         assert rates and rates[0] == fastest and rates == sorted(rates, reverse=True), (size, rates)
     for fmt in ["yuyv", "yuv422", "rgb888", "gray8", "gray16", "bayer_bggr", "bayer_gbrg", "bayer_grbg", "bayer_rggb"]:
@@ -160,9 +171,11 @@ def test_streaming_yuyv_at_30_fps_with_kernel_timestamps_and_no_drops() -> None:
     # pytest suite): allowed up to 10 %, and only where the kernel timestamps show the same gap.
     assert stats.dropped == 0 and stats.frame_sets >= 64
     steps, period = check_driver_sequence(frames, max_skipped=6)
-    print(f"\nvivid 640x360 YUYV: {rate:.3f} fps from kernel timestamps, interval {np.mean(period / steps) * 1e3:.2f}"
-          f" ms +- {np.std(period / steps) * 1e3:.2f} ms; arrival - start of exposure "
-          f"{np.median(host - stamps) * 1e3:.2f} ms; sequence numbers skipped by the driver: {int((steps - 1).sum())}")
+    print(
+        f"\nvivid 640x360 YUYV: {rate:.3f} fps from kernel timestamps, interval {np.mean(period / steps) * 1e3:.2f}"
+        f" ms +- {np.std(period / steps) * 1e3:.2f} ms; arrival - start of exposure "
+        f"{np.median(host - stamps) * 1e3:.2f} ms; sequence numbers skipped by the driver: {int((steps - 1).sum())}"
+    )
     assert np.all(np.abs(period - steps / 30.0) < 0.5 / 30), (steps.tolist(), period.tolist())
     assert abs(rate - 30.0) < 0.3
     # Kernel timestamps are CLOCK_MONOTONIC, the clock of host_time: each frame arrives after its start of
@@ -172,8 +185,10 @@ def test_streaming_yuyv_at_30_fps_with_kernel_timestamps_and_no_drops() -> None:
     assert frames[0].data.shape == (360, 640, 3) and frames[0].data.dtype == np.uint8
 
 
-@pytest.mark.parametrize("fmt, tolerance", [("YUYV", 6), ("UYVY", 6), ("RGB3", 1), ("BGR3", 1), ("BA81", 3),
-                                            ("GBRG", 3), ("GRBG", 3), ("RGGB", 3)])
+@pytest.mark.parametrize(
+    "fmt, tolerance",
+    [("YUYV", 6), ("UYVY", 6), ("RGB3", 1), ("BGR3", 1), ("BA81", 3), ("GBRG", 3), ("GRBG", 3), ("RGGB", 3)],
+)
 def test_colour_formats_decode_vivid_colour_bars(fmt: str, tolerance: float) -> None:
     with stereorig.open(URI, width=640, height=360, fps=30, format=fmt) as d:
         colour_bars(d)
@@ -361,8 +376,10 @@ def test_disconnect_raises_and_the_device_comes_back_after_close() -> None:
 
 def test_two_devices_stream_together_and_reopen_repeatedly() -> None:
     for _ in range(3):
-        with stereorig.open(URI, width=320, height=180, fps=30) as a, \
-                stereorig.open("v4l2:///dev/video1", width=320, height=180, fps=30) as b:
+        with (
+            stereorig.open(URI, width=320, height=180, fps=30) as a,
+            stereorig.open("v4l2:///dev/video1", width=320, height=180, fps=30) as b,
+        ):
             a.start()
             b.start()
             fa, fb = a.read(2.0).color, b.read(2.0).color
@@ -387,8 +404,10 @@ def test_svideo_input_with_the_ntsc_standard_streams_640x480_yuyv_at_29_97_fps()
     # is one the kernel timestamps show too.
     assert stats.dropped == 0
     steps, period = check_driver_sequence(frames, max_skipped=12)
-    print(f"\nvivid S-Video NTSC 640x480 YUYV: {rate:.3f} fps from kernel timestamps, "
-          f"sequence numbers skipped by the driver: {int((steps - 1).sum())}")
+    print(
+        f"\nvivid S-Video NTSC 640x480 YUYV: {rate:.3f} fps from kernel timestamps, "
+        f"sequence numbers skipped by the driver: {int((steps - 1).sum())}"
+    )
     # The emulated CPU makes vivid's frame timing jitter by a few ms (its thread wakes late): most periods lie
     # near 1001/30000 s, and the rate over the run is NTSC's.
     per_frame = period / steps
@@ -429,9 +448,11 @@ def test_rig_pairs_the_two_cameras_by_kernel_timestamp_and_reports_the_skew() ->
         pairs = [rig.read(2.0) for _ in range(45)]
         stats = rig.stats
     skews = np.array([p.skew for p in pairs])
-    print(f"\nrig video0+video1 640x360@30: skew {np.median(skews) * 1e3:+.2f} ms "
-          f"(min {skews.min() * 1e3:+.2f}, max {skews.max() * 1e3:+.2f} ms; vivid's timing jitters under the emulated CPU), "
-          f"pairs {stats.frame_sets}, unpaired frames {stats.unpaired}")
+    print(
+        f"\nrig video0+video1 640x360@30: skew {np.median(skews) * 1e3:+.2f} ms "
+        f"(min {skews.min() * 1e3:+.2f}, max {skews.max() * 1e3:+.2f} ms; vivid's timing jitters under the emulated CPU), "
+        f"pairs {stats.frame_sets}, unpaired frames {stats.unpaired}"
+    )
     for p in pairs:
         assert (p.left.sensor, p.right.sensor) == (0, 1)
         assert p.skew == pytest.approx(p.right.timestamp - p.left.timestamp, abs=1e-9)
@@ -475,8 +496,9 @@ def test_rig_recording_plays_back_the_same_pairs(tmp_path: Path) -> None:
         for _ in range(12):
             pair = rig.read(2.0)
             recorder.write(pair)
-            live.append((pair.left.timestamp, pair.right.timestamp, pair.skew, pair.left.data.copy(),
-                         pair.right.data.copy()))
+            live.append(
+                (pair.left.timestamp, pair.right.timestamp, pair.skew, pair.left.data.copy(), pair.right.data.copy())
+            )
     assert sorted(p.name for p in out.iterdir()) == ["color", "color_1", "frames.csv"]
     with stereorig.open(f"playback://{out}", speed=0) as player:
         player.start()
@@ -491,8 +513,24 @@ def test_rig_recording_plays_back_the_same_pairs(tmp_path: Path) -> None:
 
 def test_record_command_records_the_rig(tmp_path: Path) -> None:
     out = tmp_path / "rec"
-    proc = subprocess.run([sys.executable, "-m", "stereorig", "record", rig_uri(), "-o", str(out), "--frames", "20",
-                           "--streams", "color"], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "stereorig",
+            "record",
+            rig_uri(),
+            "-o",
+            str(out),
+            "--frames",
+            "20",
+            "--streams",
+            "color",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     rows = list(csv.DictReader(open(out / "frames.csv")))
     assert len(rows) == 40 and {r["stream"] for r in rows} == {"color", "color_1"}
@@ -536,11 +574,19 @@ print("FRAME", cam.read(2.0).color.data.shape)
 
 def test_enospc_on_streamon_is_a_device_error_with_advice(tmp_path: Path) -> None:
     (tmp_path / "shim.c").write_text(ENOSPC_SHIM)
-    cc = subprocess.run(["cc", "-shared", "-fPIC", "-O1", "-o", str(tmp_path / "shim.so"), str(tmp_path / "shim.c"),
-                         "-ldl"], capture_output=True, text=True)
+    cc = subprocess.run(
+        ["cc", "-shared", "-fPIC", "-O1", "-o", str(tmp_path / "shim.so"), str(tmp_path / "shim.c"), "-ldl"],
+        capture_output=True,
+        text=True,
+    )
     assert cc.returncode == 0, cc.stderr
-    proc = subprocess.run([sys.executable, "-c", ENOSPC_CHILD], capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "LD_PRELOAD": str(tmp_path / "shim.so")})
+    proc = subprocess.run(
+        [sys.executable, "-c", ENOSPC_CHILD],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "LD_PRELOAD": str(tmp_path / "shim.so")},
+    )
     assert proc.returncode == 0, proc.stderr
     error = next(line for line in proc.stdout.splitlines() if line.startswith("ERROR:"))
     for advice in ["No space left on device", "bandwidth", "format=MJPG", "lower resolution", "lower frame rate"]:

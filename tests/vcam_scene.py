@@ -2,6 +2,7 @@
 separately from the driver so that Python tests check the pixels the driver streams against an independent
 evaluation: a wall z = z0 / (1 - 0.25 y) with z0 = 2500 + 2 (k % 250), a sphere of radius 350 mm at
 (-300 + 4 (k % 150), 100, 1500), and no measurement in the leftmost width/32 columns."""
+
 from __future__ import annotations
 
 import math

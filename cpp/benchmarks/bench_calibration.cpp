@@ -57,7 +57,8 @@ std::vector<cv::Point3f> Board() {
 Corners OpenCvCorners(const std::string& dir, const char* side, int window = 11) {
   Corners c;
   for (int i = 1; i <= 14; ++i) {
-    const cv::Mat gray = cv::imread(dir + "/" + side + (i < 10 ? "0" : "") + std::to_string(i) + ".jpg", cv::IMREAD_GRAYSCALE);
+    const cv::Mat gray =
+        cv::imread(dir + "/" + side + (i < 10 ? "0" : "") + std::to_string(i) + ".jpg", cv::IMREAD_GRAYSCALE);
     std::vector<cv::Point2f> pts;
     if (gray.empty() || !cv::findChessboardCorners(gray, cv::Size(9, 6), pts)) continue;
     cv::cornerSubPix(gray, pts, cv::Size(window, window), cv::Size(-1, -1),
@@ -68,7 +69,8 @@ Corners OpenCvCorners(const std::string& dir, const char* side, int window = 11)
 }
 
 Corners Synthetic(int n) {
-  const CameraModel cam(ModelId::kPlumbBob, 1280, 960, {1060.0, 1058.0, 642.0, 481.0, -0.28, 0.09, 0.001, -0.0005, -0.01});
+  const CameraModel cam(ModelId::kPlumbBob, 1280, 960,
+                        {1060.0, 1058.0, 642.0, 481.0, -0.28, 0.09, 0.001, -0.0005, -0.01});
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> angle(-0.6, 0.6), dist(0.3, 0.7), shift(-0.1, 0.1);
   std::normal_distribution<double> noise(0, 0.2);
@@ -93,14 +95,16 @@ Corners Synthetic(int n) {
 // with_opencv = false: OpenCV's dense Levenberg-Marquardt is cubic in the number of views (minutes at 500).
 void Compare(const char* name, const Corners& c, cv::Size size, int repeat, bool with_opencv = true) {
   double cv_rms = NAN, our_rms = 0, cv_ms = NAN, cv_worst = NAN, our_worst = 0;
-  if (with_opencv) cv_ms = MedianMs(repeat, [&] {
-    cv::Mat K, d, si, se, per_view;
-    std::vector<cv::Mat> r, t;
-    cv_rms = cv::calibrateCamera(c.object, c.image, size, K, d, r, t, si, se, per_view);
-    cv::minMaxLoc(per_view, nullptr, &cv_worst);
-  });
+  if (with_opencv)
+    cv_ms = MedianMs(repeat, [&] {
+      cv::Mat K, d, si, se, per_view;
+      std::vector<cv::Mat> r, t;
+      cv_rms = cv::calibrateCamera(c.object, c.image, size, K, d, r, t, si, se, per_view);
+      cv::minMaxLoc(per_view, nullptr, &cv_worst);
+    });
   const double our_ms = MedianMs(repeat, [&] {
-    const stereorig::CameraCalibrationResult r = stereorig::CalibrateCamera(c.object_e, c.image_e, size.width, size.height);
+    const stereorig::CameraCalibrationResult r =
+        stereorig::CalibrateCamera(c.object_e, c.image_e, size.width, size.height);
     our_rms = r.rms;
     our_worst = *std::max_element(r.per_view_rms.begin(), r.per_view_rms.end());
   });
@@ -116,8 +120,10 @@ int main(int argc, char** argv) {
   int repeat = 15;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--data") dir = argv[i + 1];
-    else if (a == "--repeat") repeat = std::stoi(argv[i + 1]);
+    if (a == "--data")
+      dir = argv[i + 1];
+    else if (a == "--repeat")
+      repeat = std::stoi(argv[i + 1]);
   }
   Compare("left", OpenCvCorners(dir, "left"), cv::Size(640, 480), repeat);
   Compare("right", OpenCvCorners(dir, "right"), cv::Size(640, 480), repeat);

@@ -18,10 +18,10 @@
 #include <exception>
 #include <functional>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -203,8 +203,8 @@ int Run(const std::string& data_dir, int threads, double min_time) {
               "OpenCV function");
   const double per_million = 1e3 * 1e6 / static_cast<double>(n);  // seconds per call -> ms per million points
   auto row = [&](const BenchCamera& c, const char* op, double ours, double theirs, const std::string& fn) {
-    std::printf("%-24s %-12s %10.2f %10.2f %8.2f   %s\n", c.label.c_str(), op, ours * per_million,
-                theirs * per_million, ours / theirs, fn.c_str());
+    std::printf("%-24s %-12s %10.2f %10.2f %8.2f   %s\n", c.label.c_str(), op, ours * per_million, theirs * per_million,
+                ours / theirs, fn.c_str());
   };
   for (const BenchCamera& c : cams) {
     const std::string ns = c.fisheye() ? "cv::fisheye::" : "cv::";

@@ -78,9 +78,9 @@ int main(int argc, char** argv) {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     cv::Mat rvec;
     cv::Rodrigues(R, rvec);
-    std::printf("%s.rms %.9f\n%s.rvec %.12g %.12g %.12g\n%s.t %.12g %.12g %.12g\n%s.ms %.3f\n", run.name, rms,
-                run.name, rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2), run.name, T.at<double>(0),
-                T.at<double>(1), T.at<double>(2), run.name, ms);
+    std::printf("%s.rms %.9f\n%s.rvec %.12g %.12g %.12g\n%s.t %.12g %.12g %.12g\n%s.ms %.3f\n", run.name, rms, run.name,
+                rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2), run.name, T.at<double>(0), T.at<double>(1),
+                T.at<double>(2), run.name, ms);
   }
   return 0;
 }

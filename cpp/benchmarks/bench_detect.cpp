@@ -152,10 +152,14 @@ void RunSet(const std::string& data, const char* set, bool variants) {
     // Measured 2026-12-12 (see the report): symmetry f = 0.7 best; a bent reflection (6 more unknowns for lens
     // curvature) and a 0.8 px pre-smoothing were tried and were worse.
     const Variant list[] = {
-        {ci::RefineMethod::kCornerSubPix, "cornerSubPix", 0.25, 0.0, 0.5}, {ci::RefineMethod::kCornerSubPix, "cornerSubPix", 0.3, 0.0, 0.5},
-        {ci::RefineMethod::kSaddle, "saddle", 0.4, 0.0, 0.5},              {ci::RefineMethod::kSymmetry, "symmetry", 0.5, 0.0, 0.5},
-        {ci::RefineMethod::kSymmetry, "symmetry", 0.7, 0.0, 0.5},          {ci::RefineMethod::kSymmetry, "symmetry", 0.7, 0.8, 0.5},
-        {ci::RefineMethod::kSymmetry, "symmetry", 0.9, 0.0, 0.5},          {ci::RefineMethod::kSymmetry, "symmetry", 0.7, 0.0, 0.35},
+        {ci::RefineMethod::kCornerSubPix, "cornerSubPix", 0.25, 0.0, 0.5},
+        {ci::RefineMethod::kCornerSubPix, "cornerSubPix", 0.3, 0.0, 0.5},
+        {ci::RefineMethod::kSaddle, "saddle", 0.4, 0.0, 0.5},
+        {ci::RefineMethod::kSymmetry, "symmetry", 0.5, 0.0, 0.5},
+        {ci::RefineMethod::kSymmetry, "symmetry", 0.7, 0.0, 0.5},
+        {ci::RefineMethod::kSymmetry, "symmetry", 0.7, 0.8, 0.5},
+        {ci::RefineMethod::kSymmetry, "symmetry", 0.9, 0.0, 0.5},
+        {ci::RefineMethod::kSymmetry, "symmetry", 0.7, 0.0, 0.35},
     };
     for (const auto& v : list) {
       std::vector<std::vector<cv::Point2f>> corners;

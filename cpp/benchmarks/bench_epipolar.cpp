@@ -107,8 +107,8 @@ int main(int argc, char** argv) try {
               "sampson_true", "sampson_own");
   for (int n : {200, 1000, 4000}) {
     for (double outliers : {0.3, 0.5}) {
-      const char* names[] = {"stereorig LO-RANSAC+LM", "stereorig RANSAC+refit", "cv FM_RANSAC", "cv FM_RANSAC thr*sqrt2",
-                             "cv USAC_ACCURATE"};
+      const char* names[] = {"stereorig LO-RANSAC+LM", "stereorig RANSAC+refit", "cv FM_RANSAC",
+                             "cv FM_RANSAC thr*sqrt2", "cv USAC_ACCURATE"};
       Tally tally[5];
       for (int k = 0; k < trials; ++k) {
         const TwoViewScene s = stereorig::test::MakeScene(1000 + 31 * k + n, n, 0.5, outliers);

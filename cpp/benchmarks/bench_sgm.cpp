@@ -6,10 +6,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <ctime>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <map>
 #include <string>
@@ -68,10 +68,14 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--data") data = next();
-    else if (a == "--opencv-data") opencv_data = next();
-    else if (a == "--threads") threads = std::stoi(next());
-    else if (a == "--min-time") min_time = std::stod(next());
+    if (a == "--data")
+      data = next();
+    else if (a == "--opencv-data")
+      opencv_data = next();
+    else if (a == "--threads")
+      threads = std::stoi(next());
+    else if (a == "--min-time")
+      min_time = std::stod(next());
     else {
       std::fprintf(stderr, "usage: bench_sgm [--data DIR] [--opencv-data DIR] [--threads N] [--min-time S]\n");
       return 2;
@@ -79,8 +83,8 @@ int main(int argc, char** argv) {
   }
   cv::setNumThreads(threads);
   std::vector<stereorig::eval::Pair> pairs = {stereorig::eval::LoadMiddlebury2003(data, "teddy"),
-                                             stereorig::eval::LoadMiddlebury2003(data, "cones"),
-                                             stereorig::eval::LoadAloeHalf(opencv_data)};
+                                              stereorig::eval::LoadMiddlebury2003(data, "cones"),
+                                              stereorig::eval::LoadAloeHalf(opencv_data)};
   for (auto& p : pairs) {
     if (p.left.empty() || p.gt.empty()) {
       std::fprintf(stderr, "bench_sgm: cannot read pair %s (data %s, %s)\n", p.name.c_str(), data.c_str(),

@@ -58,9 +58,9 @@ Rig OpenCvSample(const Set& s) {
   rig.K2 = cv::initCameraMatrix2D(s.object, s.right, size, 0);
   cv::Mat R, T, E, F, Q;
   rig.rms = cv::stereoCalibrate(s.object, s.left, s.right, rig.K1, rig.D1, rig.K2, rig.D2, size, R, T, E, F,
-                                cv::CALIB_FIX_ASPECT_RATIO + cv::CALIB_ZERO_TANGENT_DIST + cv::CALIB_USE_INTRINSIC_GUESS +
-                                    cv::CALIB_SAME_FOCAL_LENGTH + cv::CALIB_RATIONAL_MODEL + cv::CALIB_FIX_K3 +
-                                    cv::CALIB_FIX_K4 + cv::CALIB_FIX_K5,
+                                cv::CALIB_FIX_ASPECT_RATIO + cv::CALIB_ZERO_TANGENT_DIST +
+                                    cv::CALIB_USE_INTRINSIC_GUESS + cv::CALIB_SAME_FOCAL_LENGTH +
+                                    cv::CALIB_RATIONAL_MODEL + cv::CALIB_FIX_K3 + cv::CALIB_FIX_K4 + cv::CALIB_FIX_K5,
                                 cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-5));
   cv::stereoRectify(rig.K1, rig.D1, rig.K2, rig.D2, size, R, T, rig.R1, rig.R2, rig.P1, rig.P2, Q,
                     cv::CALIB_ZERO_DISPARITY, 1, size);

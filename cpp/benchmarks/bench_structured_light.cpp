@@ -10,9 +10,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <string>
 #include <vector>
@@ -43,8 +43,10 @@ int main(int argc, char** argv) {
   int threads = 2;
   double min_time = 1.0;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--min-time") && i + 1 < argc) min_time = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--min-time") && i + 1 < argc)
+      min_time = std::atof(argv[++i]);
     else {
       std::fprintf(stderr, "usage: %s [--threads N] [--min-time SECONDS]\n", argv[0]);
       return 2;
@@ -79,12 +81,14 @@ int main(int argc, char** argv) {
   std::vector<Method> methods = {
       {"stereorig block 9x9", [&](const cv::Mat& i, const cv::Mat& r) { return block.Decode(i, r); }},
       {"stereorig SGM 4-path", [&](const cv::Mat& i, const cv::Mat& r) { return sgm.Decode(i, r); }},
-      {"OpenCV StereoBM 9x9", [&](const cv::Mat& i, const cv::Mat& r) {
+      {"OpenCV StereoBM 9x9",
+       [&](const cv::Mat& i, const cv::Mat& r) {
          cv::Mat d;
          bm->compute(i, r, d);
          return OpenCVDepth(d, min_d);
        }},
-      {"OpenCV SGBM 3WAY 5x5", [&](const cv::Mat& i, const cv::Mat& r) {
+      {"OpenCV SGBM 3WAY 5x5",
+       [&](const cv::Mat& i, const cv::Mat& r) {
          cv::Mat d;
          sgbm->compute(i, r, d);
          return OpenCVDepth(d, min_d);
@@ -112,8 +116,10 @@ int main(int argc, char** argv) {
     Scene scene;
     bool edges;
   };
-  const std::vector<SceneCase> scenes = {{"plane 1 m", TiltedPlane(1.0), false}, {"plane 2 m", TiltedPlane(2.0), false},
-                                         {"plane 3 m", TiltedPlane(3.0), false}, {"plane 4 m", TiltedPlane(4.0), false},
+  const std::vector<SceneCase> scenes = {{"plane 1 m", TiltedPlane(1.0), false},
+                                         {"plane 2 m", TiltedPlane(2.0), false},
+                                         {"plane 3 m", TiltedPlane(3.0), false},
+                                         {"plane 4 m", TiltedPlane(4.0), false},
                                          {"boxes 3 m", BoxScene(3.0), true}};
   for (const SceneCase& sc : scenes) {
     SpeckleRenderOptions o;
@@ -134,13 +140,15 @@ int main(int argc, char** argv) {
       ms_of.push_back(cpu_ms);
       rms_of.push_back(s.rms);
     }
-    std::printf("%-22s %-10s ratios ours/OpenCV: block/StereoBM cpu time %.2f rms %.2f; SGM/SGBM cpu time %.2f rms %.2f\n", "",
-                sc.name.c_str(), ms_of[0] / ms_of[2], rms_of[0] / rms_of[2], ms_of[1] / ms_of[3], rms_of[1] / rms_of[3]);
+    std::printf(
+        "%-22s %-10s ratios ours/OpenCV: block/StereoBM cpu time %.2f rms %.2f; SGM/SGBM cpu time %.2f rms %.2f\n", "",
+        sc.name.c_str(), ms_of[0] / ms_of[2], rms_of[0] / rms_of[2], ms_of[1] / ms_of[3], rms_of[1] / rms_of[3]);
     std::printf("%-22s %-10s simulate %.1f ms\n", "", sc.name.c_str(), sim_ms);
   }
-  std::printf("(rms on the box scene excludes a 5-px band around depth and shadow edges; density counts all "
-              "reachable pixels up to 5 m, so the 0.8-4m rows leave the plane's far half at 4 m as holes by design; "
-              "ms and fps: median wall time per decode on the given threads; cpu ms: process CPU time per decode, all "
-              "threads)\n");
+  std::printf(
+      "(rms on the box scene excludes a 5-px band around depth and shadow edges; density counts all "
+      "reachable pixels up to 5 m, so the 0.8-4m rows leave the plane's far half at 4 m as holes by design; "
+      "ms and fps: median wall time per decode on the given threads; cpu ms: process CPU time per decode, all "
+      "threads)\n");
   return 0;
 }

@@ -3,6 +3,7 @@
 // byte-mutation loop that only lets FormatError escape.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
@@ -14,7 +15,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "stereorig/camera/io.h"
@@ -77,12 +77,11 @@ std::string FormatErrorOf(const std::function<void()>& f) {
   return "";
 }
 
-#define EXPECT_FORMAT_ERROR(stmt, ...)                                        \
-  do {                                                                        \
-    const std::string msg_ = FormatErrorOf([&] { stmt; });                    \
-    for (const char* part_ : {__VA_ARGS__})                                   \
-      EXPECT_NE(msg_.find(part_), std::string::npos)                          \
-          << "message '" << msg_ << "' lacks '" << part_ << "'";              \
+#define EXPECT_FORMAT_ERROR(stmt, ...)                                                                      \
+  do {                                                                                                      \
+    const std::string msg_ = FormatErrorOf([&] { stmt; });                                                  \
+    for (const char* part_ : {__VA_ARGS__})                                                                 \
+      EXPECT_NE(msg_.find(part_), std::string::npos) << "message '" << msg_ << "' lacks '" << part_ << "'"; \
   } while (0)
 
 std::string Replace(std::string s, const std::string& from, const std::string& to) {
@@ -97,8 +96,14 @@ CameraModel SampleCamera(ModelId model, int seed = 0) {
   const double s = 1.0 + seed / 7.0;
   std::vector<double> p{535.91573396163199 * s, 536.12345678901234 * s, 342.28315473308373 + seed / 3.0,
                         235.57082909788173 - seed / 9.0};
-  const std::vector<double> d{-0.26637260909660682, -0.038588898922304653, 0.0017831947042852964,
-                              -0.00028122100441115472, 0.23839153080878486, 1.0 / 3.0, -2.0 / 7.0, 1e-17};
+  const std::vector<double> d{-0.26637260909660682,
+                              -0.038588898922304653,
+                              0.0017831947042852964,
+                              -0.00028122100441115472,
+                              0.23839153080878486,
+                              1.0 / 3.0,
+                              -2.0 / 7.0,
+                              1e-17};
   if (model == ModelId::kEquidistant) {
     p.insert(p.end(), {0.1 / 3.0, -0.0123456789012345678, 1e-5 / 3.0, -2.5e-7});
   } else {
@@ -217,8 +222,8 @@ TEST(IoNames, ParseAndName) {
   EXPECT_EQ(ParseCalibrationFormat("OpenCV"), CalibrationFormat::kOpenCV);
   EXPECT_EQ(ParseCalibrationFormat("kalibr"), CalibrationFormat::kKalibr);
   EXPECT_EQ(ParseCalibrationFormat("auto"), CalibrationFormat::kAuto);
-  for (CalibrationFormat f : {CalibrationFormat::kAuto, CalibrationFormat::kRos, CalibrationFormat::kOpenCV,
-                              CalibrationFormat::kKalibr})
+  for (CalibrationFormat f :
+       {CalibrationFormat::kAuto, CalibrationFormat::kRos, CalibrationFormat::kOpenCV, CalibrationFormat::kKalibr})
     EXPECT_EQ(ParseCalibrationFormat(CalibrationFormatName(f)), f);
   try {
     ParseCalibrationFormat("matlab", "--format");
@@ -446,8 +451,9 @@ TEST_F(IoTest, OpenCVFilesAreReadByFileStorage) {
 
 TEST_F(IoTest, CameraNamesRoundTrip) {
   // (A camera named "null" does not survive OpenCV YAML: FileStorage writes it unquoted.)
-  const char* names[] = {"left cam", "a:b", "x\"y", "#1", " spaced ", "123", "\xc3\xbcn\xc3\xaf", "a\\b", "<t>&amp;",
-                         "it's", "[x]", "{y}", "- dash", "true", "~", "a,b"};
+  const char* names[] = {"left cam", "a:b",      "x\"y", "#1",  " spaced ", "123",    "\xc3\xbcn\xc3\xaf",
+                         "a\\b",     "<t>&amp;", "it's", "[x]", "{y}",      "- dash", "true",
+                         "~",        "a,b"};
   for (const char* ext : {".yaml", ".yml", ".xml", ".json"}) {
     for (const char* name : names) {
       CameraModel cam = SampleCamera(ModelId::kPlumbBob);
@@ -616,8 +622,7 @@ TEST_F(IoTest, OpenCVSaveLimits) {
   Calibration calib;
   calib.cameras = {SampleCamera(ModelId::kPlumbBob), SampleCamera(ModelId::kPlumbBob, 1),
                    SampleCamera(ModelId::kPlumbBob, 2)};
-  EXPECT_FORMAT_ERROR(SaveCalibration(calib, Path("three.yml"), CalibrationFormat::kOpenCV), "three.yml",
-                      "3 cameras");
+  EXPECT_FORMAT_ERROR(SaveCalibration(calib, Path("three.yml"), CalibrationFormat::kOpenCV), "three.yml", "3 cameras");
   calib.cameras.resize(2);
   calib.cam_from_prev = {SampleTransform(), SampleTransform(1)};
   EXPECT_FORMAT_ERROR(SaveCalibration(calib, Path("chain.yml"), CalibrationFormat::kOpenCV), "cam_from_prev");
@@ -685,8 +690,8 @@ TEST_F(IoTest, KalibrCannotHoldK3) {
   EXPECT_FORMAT_ERROR(SaveCamera(SampleCamera(ModelId::kPlumbBob), Path("k3.yaml"), CalibrationFormat::kKalibr),
                       "k3.yaml", "cam0", "Kalibr's radtan has no k3");
   EXPECT_FORMAT_ERROR(
-      SaveCamera(SampleCamera(ModelId::kRationalPolynomial), Path("rat.yaml"), CalibrationFormat::kKalibr),
-      "rat.yaml", "Kalibr's radtan has no k3");
+      SaveCamera(SampleCamera(ModelId::kRationalPolynomial), Path("rat.yaml"), CalibrationFormat::kKalibr), "rat.yaml",
+      "Kalibr's radtan has no k3");
   Calibration calib;
   calib.cameras = {SampleCamera(ModelId::kPinhole), SampleCamera(ModelId::kPinhole)};
   calib.cam_from_prev = {SampleTransform(), SampleTransform()};
@@ -719,7 +724,10 @@ TEST_F(IoTest, MalformedCommon) {
   EXPECT_FORMAT_ERROR(LoadCalibration(Write("list.yaml", "- 1\n- 2\n")), "list.yaml", "not a mapping");
   EXPECT_FORMAT_ERROR(LoadCalibration(Write("scalar.yaml", "hello\n")), "not a mapping");
   EXPECT_FORMAT_ERROR(LoadCalibration(Write("syntax.yaml", "a: [1, 2\nb: }\n")), "syntax.yaml", "YAML");
-  EXPECT_FORMAT_ERROR(LoadCalibration(Write("nul.yaml", std::string("image_width: 6\0" "40\n", 17))), "NUL");
+  EXPECT_FORMAT_ERROR(LoadCalibration(Write("nul.yaml", std::string("image_width: 6\0"
+                                                                    "40\n",
+                                                                    17))),
+                      "NUL");
   EXPECT_FORMAT_ERROR(LoadCalibration(Write("bin.yaml", "\x89PNG\r\n\x1a\n\xff\xfe")), "bin.yaml");
   EXPECT_FORMAT_ERROR(SaveCamera(SampleCamera(ModelId::kPinhole), Path("no/such/dir/x.yaml")), "cannot open");
 }
@@ -731,7 +739,7 @@ TEST_F(IoTest, MalformedRos) {
   EXPECT_FORMAT_ERROR(load(Replace(good, "image_height: 480", "image_height:")), "image_height", "missing");
   EXPECT_FORMAT_ERROR(
       load(Replace(good, "camera_matrix:\n  rows: 3\n  cols: 3\n", "camera_matri:\n  rows: 3\n  cols: 3\n")),
-                      "camera_matrix", "missing");
+      "camera_matrix", "missing");
   EXPECT_FORMAT_ERROR(load(Replace(good, "image_width: 640", "image_width: abc")), "image_width",
                       "expected an integer");
   EXPECT_FORMAT_ERROR(load(Replace(good, "image_width: 640", "image_width: \"640\"")), "image_width", "quoted");
@@ -756,8 +764,8 @@ TEST_F(IoTest, MalformedRos) {
                       "camera_matrix", "rows");
   EXPECT_FORMAT_ERROR(load(Replace(good, "camera_matrix:\n  rows: 3", "camera_matrix: [1, 2]\nx:\n  rows: 3")),
                       "camera_matrix", "mapping");
-  EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: plumb_bob", "distortion_model: brown")),
-                      "distortion_model", "unknown distortion model 'brown'");
+  EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: plumb_bob", "distortion_model: brown")), "distortion_model",
+                      "unknown distortion model 'brown'");
   EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: plumb_bob", "distortion_model: equidistant")),
                       "distortion_coefficients", "4 coefficients");
   EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: plumb_bob", "distortion_model: rational_polynomial")),
@@ -771,14 +779,13 @@ TEST_F(IoTest, MalformedRos) {
   EXPECT_FORMAT_ERROR(load(Replace(good, "-0.313482", ".nan")), "distortion_coefficients.data[0]", "not finite");
   EXPECT_FORMAT_ERROR(load(Replace(good, "429.73184,    0.     ,  306.24243", "0, 0, 306.24243")), "camera_matrix",
                       "focal lengths must be positive");
-  EXPECT_FORMAT_ERROR(load(Replace(good, "429.73184,    0.     ,  306.24243", "-429.7, 0, 306.24243")),
-                      "camera_matrix", "focal lengths must be positive");
+  EXPECT_FORMAT_ERROR(load(Replace(good, "429.73184,    0.     ,  306.24243", "-429.7, 0, 306.24243")), "camera_matrix",
+                      "focal lengths must be positive");
   EXPECT_FORMAT_ERROR(load(Replace(good, "429.73184,    0.     ,  306.24243", "429.73184, 0.5, 306.24243")),
                       "camera_matrix", "skew");
   EXPECT_FORMAT_ERROR(load(Replace(good, "0.     ,    0.     ,    1.     ]", "0.     ,    0.     ,    2.     ]")),
                       "camera_matrix", "[0, 0, 1]");
-  EXPECT_FORMAT_ERROR(load(Replace(good, "rows: 3\n  cols: 4", "rows: 4\n  cols: 3")), "projection_matrix",
-                      "3x4");
+  EXPECT_FORMAT_ERROR(load(Replace(good, "rows: 3\n  cols: 4", "rows: 4\n  cols: 3")), "projection_matrix", "3x4");
   EXPECT_FORMAT_ERROR(load(Replace(good, "rectification_matrix:\n  rows: 3", "rectification_matrix:\n  rows: 1")),
                       "rectification_matrix", "expected 3 values");
   EXPECT_FORMAT_ERROR(load(Replace(good, "camera_name: narrow_stereo", "camera_name: {a: 1}")), "camera_name");
@@ -813,8 +820,8 @@ TEST_F(IoTest, MalformedOpenCV) {
   EXPECT_FORMAT_ERROR(load(Replace(good, "data: [ 5.3", "data: [ abc, 5.3")), "camera_matrix");
   EXPECT_FORMAT_ERROR(load(Replace(good, "data: [ 5.3", "data: [ .nan, 5.3")), "camera_matrix");
   EXPECT_FORMAT_ERROR(load(Replace(good, "data: [ 5.3", "data: [ -5.3")), "camera_matrix", "focal lengths");
-  EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: plumb_bob", "distortion_model: brown")),
-                      "distortion_model", "unknown distortion model");
+  EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: plumb_bob", "distortion_model: brown")), "distortion_model",
+                      "unknown distortion model");
   EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: plumb_bob", "distortion_model: 5")), "distortion_model",
                       "string");
   EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: plumb_bob", "distortion_model: equidistant")),
@@ -894,14 +901,13 @@ TEST_F(IoTest, MalformedKalibr) {
                       "cam0.intrinsics[2]", "expected a number");
   EXPECT_FORMAT_ERROR(load(Replace(good, "[458.654, 457.296, 367.215, 248.375]", "[0, 457.296, 367.215, 248.375]")),
                       "cam0.intrinsics", "focal");
-  EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: radtan", "distortion_model: fov")),
-                      "cam0.distortion_model", "unsupported distortion model 'fov'");
+  EXPECT_FORMAT_ERROR(load(Replace(good, "distortion_model: radtan", "distortion_model: fov")), "cam0.distortion_model",
+                      "unsupported distortion model 'fov'");
   EXPECT_FORMAT_ERROR(load(Replace(good, "[-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05]", "[-0.28, 0.07]")),
                       "cam0.distortion_coeffs", "radtan takes 4");
-  EXPECT_FORMAT_ERROR(load(Replace(good, "camera_model: pinhole", "camera_model: omni")), "cam0.camera_model",
-                      "omni");
-  EXPECT_FORMAT_ERROR(load(Replace(good, "resolution: [752, 480]", "resolution: [-752, 480]")),
-                      "cam0.resolution[0]", ">= 0");
+  EXPECT_FORMAT_ERROR(load(Replace(good, "camera_model: pinhole", "camera_model: omni")), "cam0.camera_model", "omni");
+  EXPECT_FORMAT_ERROR(load(Replace(good, "resolution: [752, 480]", "resolution: [-752, 480]")), "cam0.resolution[0]",
+                      ">= 0");
   EXPECT_FORMAT_ERROR(load(Replace(good, "resolution: [752, 480]", "resolution: 752")), "cam0.resolution");
   EXPECT_FORMAT_ERROR(load(Replace(good, "  - [0.0, 0.0, 0.0, 1.0]\n", "")), "cam1.T_cn_cnm1", "4x4");
   EXPECT_FORMAT_ERROR(load(Replace(good, "[0.0, 0.0, 0.0, 1.0]", "[0.0, 0.0, 1.0]")), "cam1.T_cn_cnm1[3]");
@@ -913,10 +919,10 @@ TEST_F(IoTest, MalformedKalibr) {
   EXPECT_FORMAT_ERROR(load(Replace(good, "cam0:\n", "cam0: 5\nfoo:\n")), "cam0", "mapping");
   EXPECT_FORMAT_ERROR(load(Replace(good, "- [1.0, 0.0, 0.0, -0.11]", "- [1.0, 0.0, 0.0, .inf]")),
                       "cam1.T_cn_cnm1[0][3]", "not finite");
-  EXPECT_FORMAT_ERROR(load(good +
-                           "cam2:\n  camera_model: pinhole\n  intrinsics: [1, 1, 0, 0]\n  distortion_model: none\n"
-                           "  distortion_coeffs: []\n  resolution: [1, 1]\n"),
-                      "cam2.T_cn_cnm1", "missing");
+  EXPECT_FORMAT_ERROR(
+      load(good + "cam2:\n  camera_model: pinhole\n  intrinsics: [1, 1, 0, 0]\n  distortion_model: none\n"
+                  "  distortion_coeffs: []\n  resolution: [1, 1]\n"),
+      "cam2.T_cn_cnm1", "missing");
   for (std::size_t cut : {std::size_t{20}, good.find("intrinsics: [") + 16, good.find("T_cn_cnm1") + 30,
                           good.rfind("intrinsics: [") + 16, good.rfind("resolution: [") + 15})
     EXPECT_FORMAT_ERROR(load(good.substr(0, cut)), "camchain.yaml");
@@ -1016,9 +1022,10 @@ TEST_F(IoTest, MutatedFilesOnlyThrowFormatError) {
   }
   SaveCamera(WithExtras(SampleCamera(ModelId::kEquidistant)), Path("ros.yaml"), CalibrationFormat::kRos);
   seeds.push_back(Read(Path("ros.yaml")));
-  const std::string tokens[] = {"[", "]", "{", "}", "'", "\"", ":", ": ", "- ", "\n", "\n  ", "#", "!!", "&a ", "*a",
-                                "%", "<", ">", "</", "/>", ".nan", "1e999", "-", "0", "99999999999", "\t", "|",
-                                "!!opencv-matrix", "dt", "rows", "\\", ",", "?", "\xff", "&"};
+  const std::string tokens[] = {
+      "[",  "]",    "{",  "}", "'",  "\"",   ":",    ": ",    "- ", "\n", "\n  ",        "#",  "!!", "&a ",
+      "*a", "%",    "<",  ">", "</", "/>",   ".nan", "1e999", "-",  "0",  "99999999999", "\t", "|",  "!!opencv-matrix",
+      "dt", "rows", "\\", ",", "?",  "\xff", "&"};
 
   std::mt19937 rng(20240601);
   const auto start = std::chrono::steady_clock::now();

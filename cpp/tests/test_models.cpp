@@ -138,8 +138,7 @@ std::vector<cv::Point2d> DenseImageGrid(int w, int h) {
 // of our unprojection), scaled to a random depth in [0.5, 20] m.
 std::vector<cv::Point3d> RandomInViewPoints(const TestCamera& c, int n, unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> U(-0.5, c.cam.width() - 0.5), V(-0.5, c.cam.height() - 0.5),
-      Z(0.5, 20.0);
+  std::uniform_real_distribution<double> U(-0.5, c.cam.width() - 0.5), V(-0.5, c.cam.height() - 0.5), Z(0.5, 20.0);
   std::vector<cv::Point2d> px(n), rays;
   for (auto& p : px) p = {U(rng), V(rng)};
   CvUndistort(c, px, &rays, kStrict);
@@ -183,7 +182,7 @@ TEST(Models, ProjectManyMatchesOpenCV) {
 TEST(Models, PointsBehindTheCameraAreNotImaged) {
   for (const TestCamera& c : RealisticCameras()) {
     SCOPED_TRACE(c.label);
-    const std::vector<Eigen::Vector3d> behind{{0, 0, 0},      {0.1, 0.2, 0},  {0, 0, -1},
+    const std::vector<Eigen::Vector3d> behind{{0, 0, 0},       {0.1, 0.2, 0},   {0, 0, -1},
                                               {0.3, -0.2, -2}, {0, 0, -1e-300}, {1, 1, kNaN}};
     for (const auto& p : behind) {
       Eigen::Vector2d uv(7, 8);
@@ -240,8 +239,8 @@ TEST(Models, UnprojectRoundTripOverTheWholeImage) {
     for (std::size_t i = 0; i < n; ++i) {
       if (std::hypot(cv_back[i].x - px[i].x, cv_back[i].y - px[i].y) > 1e-6) continue;
       ++cv_converged;
-      max_ray_diff = std::max(
-          {max_ray_diff, std::abs(cv_rays[i].x - rays[3 * i]), std::abs(cv_rays[i].y - rays[3 * i + 1])});
+      max_ray_diff =
+          std::max({max_ray_diff, std::abs(cv_rays[i].x - rays[3 * i]), std::abs(cv_rays[i].y - rays[3 * i + 1])});
     }
     EXPECT_LT(max_ray_diff, 1e-6);
     EXPECT_EQ(cv_converged, n) << "OpenCV with 100 iterations is expected to converge on realistic input too";
@@ -257,11 +256,10 @@ TEST(Models, UnprojectRoundTripOverTheWholeImage) {
       def_max = std::max(def_max, e);
       def_sum2 += e * e;
     }
-    std::cout << std::setprecision(3) << "[round trip over " << n << " pixels] " << c.label
-              << ": ours max " << max_err << " px, RMS " << std::sqrt(sum2 / n)
-              << " | OpenCV default undistortPoints max " << def_max << " px, RMS " << std::sqrt(def_sum2 / n)
-              << " | ours vs OpenCV strict: max ray diff " << max_ray_diff << " (" << cv_converged << "/" << n
-              << " converged)\n";
+    std::cout << std::setprecision(3) << "[round trip over " << n << " pixels] " << c.label << ": ours max " << max_err
+              << " px, RMS " << std::sqrt(sum2 / n) << " | OpenCV default undistortPoints max " << def_max
+              << " px, RMS " << std::sqrt(def_sum2 / n) << " | ours vs OpenCV strict: max ray diff " << max_ray_diff
+              << " (" << cv_converged << "/" << n << " converged)\n";
   }
 }
 
@@ -444,7 +442,7 @@ TEST(Models, PixelRayOfADistortedRotatedCamera) {
   for (const TestCamera& c : RealisticCameras()) {
     SCOPED_TRACE(c.label);
     for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(639, 479), Eigen::Vector2d(100.5, 400.25),
-                                     Eigen::Vector2d(c.cam.cx(), c.cam.cy())}) {
+                                      Eigen::Vector2d(c.cam.cx(), c.cam.cy())}) {
       const Ray ray = PixelRay(c.cam, cam_from_world, px);
       EXPECT_NEAR((ray.origin - cam_from_world.InverseOrigin()).norm(), 0, 1e-12);
       EXPECT_NEAR(ray.direction.norm(), 1.0, 1e-15);
@@ -507,8 +505,7 @@ TEST(Models, FromKRejectsBadInput) {
         << nd;
   }
   for (std::size_t nd : {0u, 3u, 5u}) {
-    EXPECT_THROW(CameraModel::FromK(ModelId::kEquidistant, K, std::vector<double>(nd, 0.0), 640, 480),
-                 InvalidArgument)
+    EXPECT_THROW(CameraModel::FromK(ModelId::kEquidistant, K, std::vector<double>(nd, 0.0), 640, 480), InvalidArgument)
         << nd;
   }
   EXPECT_THROW(CameraModel::FromK(ModelId::kPinhole, K, {0.0}, 640, 480), InvalidArgument);

@@ -68,8 +68,8 @@ TEST(Rotation, RodriguesMatchesOpenCV) {
     worst_cv_w = std::max(worst_cv_w, (ours - CvRodrigues(R)).cwiseAbs().maxCoeff());
     worst_w = std::max(worst_w, (ours - w).cwiseAbs().maxCoeff());
   }
-  std::cout << "[Rodrigues vs OpenCV] matrix " << worst_R << ", vector " << worst_cv_w << ", round trip "
-            << worst_w << "\n";
+  std::cout << "[Rodrigues vs OpenCV] matrix " << worst_R << ", vector " << worst_cv_w << ", round trip " << worst_w
+            << "\n";
   EXPECT_LT(worst_R, 1e-12);
   EXPECT_LT(worst_cv_w, 1e-12);
   EXPECT_LT(worst_w, 1e-12);
@@ -105,8 +105,8 @@ TEST(Rotation, RodriguesExactNearZero) {
       EXPECT_LT((R - CvRodrigues(w)).cwiseAbs().maxCoeff(), 1e-15) << angle;
       const Eigen::Vector3d back = MatrixToRodrigues(R);
       worst_rel = std::max(worst_rel, (back - w).norm() / angle);
-      EXPECT_LT((back - w).norm() / angle, 1e-14) << "angle " << angle << ": " << back.transpose() << " vs "
-                                                   << w.transpose();
+      EXPECT_LT((back - w).norm() / angle, 1e-14)
+          << "angle " << angle << ": " << back.transpose() << " vs " << w.transpose();
     }
   }
   std::cout << "[Rodrigues near 0] worst relative round-trip error " << worst_rel << "\n";
@@ -130,8 +130,8 @@ TEST(Rotation, RodriguesExactNearPi) {
         // Exactly pi: w and -w are the same rotation, either is correct.
         EXPECT_LT(std::min((back - w).norm(), (back + w).norm()), 1e-9) << back.transpose() << " vs " << w.transpose();
       } else {
-        EXPECT_LT((back - w).norm(), 1e-9) << "angle pi - " << kPi - angle << ": " << back.transpose() << " vs "
-                                           << w.transpose();
+        EXPECT_LT((back - w).norm(), 1e-9)
+            << "angle pi - " << kPi - angle << ": " << back.transpose() << " vs " << w.transpose();
       }
       // Whatever the sign, the vector reproduces the matrix.
       EXPECT_LT((RodriguesToMatrix(back) - R).cwiseAbs().maxCoeff(), 1e-12);

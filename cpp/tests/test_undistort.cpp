@@ -140,8 +140,8 @@ TEST(Undistort, UndistortPointsMatchesOpenCV) {
       double max_err = 0;
       for (std::size_t i = 0; i < n; ++i)
         max_err = std::max({max_err, std::abs(ours[2 * i] - ref[i].x), std::abs(ours[2 * i + 1] - ref[i].y)});
-      std::cout << "[UndistortPoints vs OpenCV] " << c.label << " variant " << variant << ": max |diff| "
-                << max_err << (variant == 1 ? " (normalized)" : " px") << "\n";
+      std::cout << "[UndistortPoints vs OpenCV] " << c.label << " variant " << variant << ": max |diff| " << max_err
+                << (variant == 1 ? " (normalized)" : " px") << "\n";
       // 1e-6 px; on the normalized plane (variant 1) 1e-6 px is 1e-6 / f.
       EXPECT_LT(max_err, variant == 1 ? 1e-6 / c.cam.fx() : 1e-6);
     }
@@ -225,9 +225,9 @@ TEST(Undistort, RectifyMapMarksRaysBehindTheCamera) {
   // Bad arguments.
   EXPECT_THROW(UndistortRectifyMap(c.cam, Eigen::Matrix3d::Zero(), NewK(c), cv::Size(64, 48), &mx, &my),
                InvalidArgument);
-  EXPECT_THROW(UndistortRectifyMap(c.cam, Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Zero(), cv::Size(64, 48),
-                                   &mx, &my),
-               InvalidArgument);
+  EXPECT_THROW(
+      UndistortRectifyMap(c.cam, Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Zero(), cv::Size(64, 48), &mx, &my),
+      InvalidArgument);
   EXPECT_THROW(UndistortRectifyMap(c.cam, Eigen::Matrix3d::Identity(), NewK(c), cv::Size(0, 48), &mx, &my),
                InvalidArgument);
 }
@@ -264,9 +264,8 @@ TEST(Undistort, UndistortImageMatchesOpenCV) {
     const double off_remap = FractionOff(ours, ref_remap, 1, &max_remap);
     const double off_undistort = FractionOff(ours, ref_undistort, 1, &max_undistort);
     std::cout << "[Undistort(left01.jpg, " << (flags == cv::IMREAD_COLOR ? "colour" : "grey")
-              << ")] pixels off by > 1 grey level: vs cv::remap with OpenCV's maps " << 100 * off_remap
-              << "% (max " << max_remap << "), vs cv::undistort " << 100 * off_undistort << "% (max "
-              << max_undistort << ")\n";
+              << ")] pixels off by > 1 grey level: vs cv::remap with OpenCV's maps " << 100 * off_remap << "% (max "
+              << max_remap << "), vs cv::undistort " << 100 * off_undistort << "% (max " << max_undistort << ")\n";
     EXPECT_LE(off_remap, 1e-3);
     EXPECT_LE(off_undistort, 1e-3);
 
@@ -337,8 +336,8 @@ TEST(Undistort, OptimalNewKAgreesWithOpenCV) {
     std::cout << std::setprecision(6) << "[OptimalNewK alpha " << alpha << "] ours fx fy cx cy " << ours.transpose()
               << " roi " << roi << "\n    OpenCV (same grid)        " << theirs.transpose() << " roi " << cv_roi
               << "  diff " << (ours - theirs).cwiseAbs().maxCoeff() << " px\n    OpenCV (its [0, w] grid)  "
-              << theirs_plain.transpose() << " roi " << cv_roi_plain << "  diff "
-              << (ours - theirs_plain).transpose() << " px\n";
+              << theirs_plain.transpose() << " roi " << cv_roi_plain << "  diff " << (ours - theirs_plain).transpose()
+              << " px\n";
     EXPECT_EQ(K1(0, 1), 0);
     EXPECT_EQ(K1(1, 0), 0);
     EXPECT_EQ(K1(2, 2), 1);

@@ -1,11 +1,11 @@
 // Loads a calibration file (or uses the lecture's camera), projects a point, unprojects it back, and
 // undistorts nothing else: the smallest useful program against the installed stereorig package.
-#include <cstdio>
 #include <stereorig/camera/camera_model.h>
 #include <stereorig/camera/io.h>
 #include <stereorig/camera/rigid3.h>
 #include <stereorig/core/error.h>
 #include <stereorig/version.h>
+#include <cstdio>
 
 int main(int argc, char** argv) {
   using namespace stereorig;

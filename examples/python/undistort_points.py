@@ -1,4 +1,5 @@
 """A small, fully typed use of stereorig (mypy --strict checks it against the shipped stubs)."""
+
 from __future__ import annotations
 
 import numpy as np

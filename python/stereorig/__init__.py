@@ -3,6 +3,7 @@
 numpy in, numpy out. Units: metres, radians, pixels (pixel centres at integer coordinates, as in OpenCV).
 Poses are named by frames: ``b_from_a`` maps points of frame a into frame b (``cam_from_world``).
 """
+
 from __future__ import annotations
 
 from stereorig._core import (
@@ -51,11 +52,39 @@ from stereorig.geometry import (
 from stereorig.rectification import Rectification, stereo_rectify, stereo_rectify_uncalibrated
 from stereorig.stereo_calibration import StereoCalibration, calibrate_stereo, stereo_calibrate
 from stereorig.pointcloud import write_ply
-from stereorig.depth import (DepthColorRegistration, DepthErrorModel, DepthRayTable, PointCloud, depth_quantization_step, depth_to_points, depth_uncertainty, organized_normals, rig_error_model, write_pcd)
-from stereorig.depth_calibration import (DepthCameraCalibration, DepthCorrection, apply_depth_correction,
-    calibrate_depth_camera, calibrate_ir, fit_depth_correction, fit_depth_correction_from_planes, ir_to_8bit,
-    load_depth_calibration, save_depth_calibration)
-from stereorig.structured_light import (SpeckleDecoder, SpeckleProjector, decode_speckle, depth_to_kinect_raw, kinect_raw_to_depth, reference_image, simulate_ir)
+from stereorig.depth import (
+    DepthColorRegistration,
+    DepthErrorModel,
+    DepthRayTable,
+    PointCloud,
+    depth_quantization_step,
+    depth_to_points,
+    depth_uncertainty,
+    organized_normals,
+    rig_error_model,
+    write_pcd,
+)
+from stereorig.depth_calibration import (
+    DepthCameraCalibration,
+    DepthCorrection,
+    apply_depth_correction,
+    calibrate_depth_camera,
+    calibrate_ir,
+    fit_depth_correction,
+    fit_depth_correction_from_planes,
+    ir_to_8bit,
+    load_depth_calibration,
+    save_depth_calibration,
+)
+from stereorig.structured_light import (
+    SpeckleDecoder,
+    SpeckleProjector,
+    decode_speckle,
+    depth_to_kinect_raw,
+    kinect_raw_to_depth,
+    reference_image,
+    simulate_ir,
+)
 from stereorig import structured_light
 from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
 from stereorig.rotations import rodrigues
@@ -130,9 +159,25 @@ __all__ = [
     "stereo_simd_targets",
     "reproject_image_to_3d",
     "write_ply",
-    "write_pcd", "PointCloud", "DepthRayTable", "depth_to_points", "organized_normals", "DepthColorRegistration", "DepthErrorModel", "depth_uncertainty", "depth_quantization_step", "rig_error_model",
-    "DepthCameraCalibration", "DepthCorrection", "apply_depth_correction", "calibrate_depth_camera", "calibrate_ir",
-    "fit_depth_correction", "fit_depth_correction_from_planes", "ir_to_8bit", "load_depth_calibration",
+    "write_pcd",
+    "PointCloud",
+    "DepthRayTable",
+    "depth_to_points",
+    "organized_normals",
+    "DepthColorRegistration",
+    "DepthErrorModel",
+    "depth_uncertainty",
+    "depth_quantization_step",
+    "rig_error_model",
+    "DepthCameraCalibration",
+    "DepthCorrection",
+    "apply_depth_correction",
+    "calibrate_depth_camera",
+    "calibrate_ir",
+    "fit_depth_correction",
+    "fit_depth_correction_from_planes",
+    "ir_to_8bit",
+    "load_depth_calibration",
     "save_depth_calibration",
     "Device",
     "DeviceInfo",

@@ -1,4 +1,5 @@
 """``python -m stereorig``: the command line."""
+
 from __future__ import annotations
 
 from stereorig.cli.main import main

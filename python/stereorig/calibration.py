@@ -5,6 +5,7 @@
 camera, RMS, per-view and per-corner errors, board poses, the parameter covariance and standard deviations,
 rejected corners, and projection uncertainty anywhere in the image.
 """
+
 from __future__ import annotations
 
 import os
@@ -137,9 +138,7 @@ class CameraCalibration:
             "image_size": list(self.image_size),
             "rms": self.rms,
             "per_view_rms": {n: float(r) for n, r in zip(self.view_names, self.per_view_rms)},
-            "rejected": [
-                {"view": self.view_names[v], "corner": i, "residual": r} for v, i, r in self.rejected
-            ],
+            "rejected": [{"view": self.view_names[v], "corner": i, "residual": r} for v, i, r in self.rejected],
             "std": self.std,
             "params": dict(zip(self.param_names, (float(p) for p in self.camera.params))),
             "sigma": self.sigma,
@@ -263,11 +262,12 @@ def calibrate(
     if odd:
         shown = ", ".join(odd[:5]) + (f" and {len(odd) - 5} more" if len(odd) > 5 else "")
         raise _core.CalibrationError(
-            f"images: all images must have one size; {shapes.count((width, height))} are {width}x{height} but {shown}")
+            f"images: all images must have one size; {shapes.count((width, height))} are {width}x{height} but {shown}"
+        )
     detections = []
     chunk = max(2, 2 * (threads or os.cpu_count() or 1))
     for start in range(0, len(arrays), chunk):
-        detections += detect_many(arrays[start:start + chunk], board, threads=threads)
+        detections += detect_many(arrays[start : start + chunk], board, threads=threads)
         if progress is not None:
             done = min(start + chunk, len(arrays))
             progress(done, len(arrays), names[done - 1])
@@ -285,7 +285,8 @@ def calibrate(
         cols, rows = board.grid_size
         raise _core.CalibrationError(
             f"the target ({cols}x{rows} inner corners) was found in {len(used)} of {len(names)} images; at least 3 "
-            "are needed: check the board size (inner corners, e.g. --size 9x6) and the pictures")
+            "are needed: check the board size (inner corners, e.g. --size 9x6) and the pictures"
+        )
     result = calibrate_camera(obj, img, (width, height), model, view_names=used, **options)
     if not isinstance(board_plane_passes, int) or board_plane_passes < 0:
         raise ValueError(f"board_plane_passes: expected a count >= 0, got {board_plane_passes!r}")

@@ -1,4 +1,5 @@
 """Colour-mapped disparity images: near is warm, far is cool, no value is black."""
+
 from __future__ import annotations
 
 from typing import Optional
@@ -8,12 +9,15 @@ import numpy.typing as npt
 
 # Control points of the map from far (0) to near (1): dark blue, blue, cyan, green, yellow, red, dark red.
 _STOPS = np.array([0.0, 0.15, 0.35, 0.5, 0.65, 0.85, 1.0])
-_COLOURS = np.array([[0, 0, 128], [0, 64, 255], [0, 224, 255], [64, 255, 128], [255, 240, 0], [255, 48, 0],
-                     [128, 0, 0]], dtype=np.float64)
+_COLOURS = np.array(
+    [[0, 0, 128], [0, 64, 255], [0, 224, 255], [64, 255, 128], [255, 240, 0], [255, 48, 0], [128, 0, 0]],
+    dtype=np.float64,
+)
 
 
-def colorize_disparity(disparity: npt.ArrayLike, vmin: Optional[float] = None,
-                       vmax: Optional[float] = None) -> npt.NDArray[np.uint8]:
+def colorize_disparity(
+    disparity: npt.ArrayLike, vmin: Optional[float] = None, vmax: Optional[float] = None
+) -> npt.NDArray[np.uint8]:
     """(H, W, 3) uint8 RGB of a disparity map; NaN/inf black. The range defaults to the finite values'
     1st..99th percentiles (robust to a few outliers)."""
     d = np.asarray(disparity, dtype=np.float64)

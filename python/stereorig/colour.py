@@ -9,6 +9,7 @@
 OpenCV's bilinear one. Images are read in place when their rows are contiguous; results are new arrays.
 Bad input (wrong shape or dtype, an unknown pattern) raises ``ValueError``.
 """
+
 from __future__ import annotations
 
 from typing import Any

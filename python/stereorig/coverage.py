@@ -13,6 +13,7 @@ Over the set, each parameter's progress is the range the views span divided by a
 (0.7 of the image for x and y, 0.4 for size, 0.5 for skew, clipped to 1). For size and skew the range starts at
 0: close and strongly tilted views are what is missing, small and frontal ones do not count as variety.
 """
+
 from __future__ import annotations
 
 import math
@@ -82,6 +83,7 @@ def _pair_of_positive_ints(value: object, name: str, what: str, minimum: int) ->
         items = list(value)  # type: ignore[call-overload]
     except TypeError:
         items = []
+
     def integral(v: object) -> bool:
         if isinstance(v, bool):
             return False

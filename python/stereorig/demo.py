@@ -7,6 +7,7 @@ original | undistorted, with straight reference lines), then matches opencv-doc'
 DIR/aloe_disparity.png and DIR/aloe_cloud.ply. Each stage is a function of :class:`Demo` listed in
 :data:`STEPS`: later stages (calibration, rectification, depth) are added there.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -61,8 +62,9 @@ def require_data(data: Path, names: Sequence[str] = ("left_intrinsics.yml", "lef
     """A :class:`DemoError` telling the user to run ``make deps`` if opencv-doc's files are absent."""
     missing = [n for n in names if not (data / n).is_file()]
     if missing:
-        raise DemoError(f"OpenCV sample data not found ({data / missing[0]}): install Debian's opencv-doc "
-                        "with `make deps`")
+        raise DemoError(
+            f"OpenCV sample data not found ({data / missing[0]}): install Debian's opencv-doc with `make deps`"
+        )
 
 
 def calibrate_left_camera(demo: Demo) -> None:
@@ -84,8 +86,10 @@ def calibrate_left_camera(demo: Demo) -> None:
     for line in summary(result).splitlines():
         demo.log("  " + line)
     reference = stereorig.load_camera(demo.data / "left_intrinsics.yml")
-    demo.log(f"  OpenCV's sample result (left_intrinsics.yml): fx {reference.params[0]:.3f} fy {reference.params[1]:.3f} "
-             f"cx {reference.params[2]:.3f} cy {reference.params[3]:.3f}")
+    demo.log(
+        f"  OpenCV's sample result (left_intrinsics.yml): fx {reference.params[0]:.3f} fy {reference.params[1]:.3f} "
+        f"cx {reference.params[2]:.3f} cy {reference.params[3]:.3f}"
+    )
 
 
 def undistort_left_images(demo: Demo) -> None:
@@ -100,8 +104,10 @@ def undistort_left_images(demo: Demo) -> None:
             demo.originals[name] = image
             demo.undistorted[name] = undistort(image)
             demo.write(demo.out / "undistorted" / (Path(name).stem + ".png"), demo.undistorted[name])
-    demo.log(f"undistorted {len(present)} images into {demo.out / 'undistorted'}"
-             + (f" (skipped, not in opencv-doc: {', '.join(skipped)})" if skipped else ""))
+    demo.log(
+        f"undistorted {len(present)} images into {demo.out / 'undistorted'}"
+        + (f" (skipped, not in opencv-doc: {', '.join(skipped)})" if skipped else "")
+    )
 
 
 def side_by_side(demo: Demo) -> None:
@@ -155,10 +161,14 @@ def aloe_disparity(demo: Demo) -> None:
     known = gt > 0
     valid = known & np.isfinite(disparity)
     bad = (known & ~valid).sum() + (np.abs(disparity[valid] - gt[valid]) > 2.0).sum()
-    demo.log(f"aloe: {width} x {height}, {ALOE_DISPARITIES} disparities, 8-path SGM in {seconds:.2f} s: "
-             f"bad-2.0 {100 * bad / known.sum():.1f}% of ground-truth pixels, density {100 * valid.sum() / known.sum():.1f}%")
-    demo.log(f"aloe: disparity {demo.out / 'aloe_disparity.png'}, point cloud {cloud} ({n} points, nominal Q: "
-             f"f = {ALOE_FOCAL_PX:.0f} px, baseline {1000 * ALOE_BASELINE_M:.0f} mm)")
+    demo.log(
+        f"aloe: {width} x {height}, {ALOE_DISPARITIES} disparities, 8-path SGM in {seconds:.2f} s: "
+        f"bad-2.0 {100 * bad / known.sum():.1f}% of ground-truth pixels, density {100 * valid.sum() / known.sum():.1f}%"
+    )
+    demo.log(
+        f"aloe: disparity {demo.out / 'aloe_disparity.png'}, point cloud {cloud} ({n} points, nominal Q: "
+        f"f = {ALOE_FOCAL_PX:.0f} px, baseline {1000 * ALOE_BASELINE_M:.0f} mm)"
+    )
 
 
 def stereo_rig(demo: Demo) -> None:
@@ -170,8 +180,9 @@ def stereo_rig(demo: Demo) -> None:
 
     lefts = [demo.data / n for n in LEFT_IMAGES if (demo.data / n).is_file()]
     rights = [demo.data / n.name.replace("left", "right") for n in lefts]
-    result = stereorig.calibrate_stereo([str(p) for p in lefts], [str(p) for p in rights],
-                                        stereorig.Chessboard(9, 6, 0.025))
+    result = stereorig.calibrate_stereo(
+        [str(p) for p in lefts], [str(p) for p in rights], stereorig.Chessboard(9, 6, 0.025)
+    )
     rect = stereorig.stereo_rectify(result.left, result.right, result.R, result.T)
     out = demo.out / "stereo"
     out.mkdir(parents=True, exist_ok=True)
@@ -185,10 +196,14 @@ def stereo_rig(demo: Demo) -> None:
     b = stereorig.imread(rights[0], "gray")
     la, rb = rect.rectify(a, b)
     demo.write(out / "rectified_01.png", side_by_side(la, rb))
-    demo.log(f"stereo: {len(result.pair_names)} pairs, RMS {result.rms:.4f} px (OpenCV's sample: 0.444), baseline "
-             f"{1000 * result.baseline:.2f} +- {1000 * result.baseline_std:.2f} mm")
-    demo.log(f"stereo: rectified corners' vertical error RMS {vertical['rms']:.4f} px, max {vertical['max']:.4f} px; "
-             f"{out / 'rectified_01.png'}")
+    demo.log(
+        f"stereo: {len(result.pair_names)} pairs, RMS {result.rms:.4f} px (OpenCV's sample: 0.444), baseline "
+        f"{1000 * result.baseline:.2f} +- {1000 * result.baseline_std:.2f} mm"
+    )
+    demo.log(
+        f"stereo: rectified corners' vertical error RMS {vertical['rms']:.4f} px, max {vertical['max']:.4f} px; "
+        f"{out / 'rectified_01.png'}"
+    )
 
 
 STEPS: Tuple[Tuple[str, Callable[[Demo], None]], ...] = (
@@ -231,8 +246,9 @@ def with_reference_lines(image: Image, fractions: Sequence[float] = (0.1, 0.5, 0
     return image
 
 
-def draw_line(image: Image, p0: Tuple[int, int], p1: Tuple[int, int], colour: Tuple[int, int, int],
-              thickness: int = 1) -> None:
+def draw_line(
+    image: Image, p0: Tuple[int, int], p1: Tuple[int, int], colour: Tuple[int, int, int], thickness: int = 1
+) -> None:
     """Draws the segment p0-p1 (pixel (x, y) ends) into an RGB image, clipped to it."""
     n = max(abs(p1[0] - p0[0]), abs(p1[1] - p0[1])) + 1
     xs = np.rint(np.linspace(p0[0], p1[0], n)).astype(np.intp)
@@ -252,11 +268,19 @@ def _camera(demo: Demo) -> stereorig.CameraModel:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Command line of the demo; exit status 0, 1 on error, 130 on Ctrl-C."""
-    parser = argparse.ArgumentParser(prog="python -m stereorig.demo", description="The stereorig demo on OpenCV's sample images.")
-    parser.add_argument("--out", type=Path, default=Path("out/demo"), metavar="DIR",
-                        help="output directory (default: out/demo)")
-    parser.add_argument("--data", type=Path, default=OPENCV_DATA, metavar="DIR",
-                        help=f"OpenCV sample data (default: {OPENCV_DATA}, from Debian's opencv-doc)")
+    parser = argparse.ArgumentParser(
+        prog="python -m stereorig.demo", description="The stereorig demo on OpenCV's sample images."
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path("out/demo"), metavar="DIR", help="output directory (default: out/demo)"
+    )
+    parser.add_argument(
+        "--data",
+        type=Path,
+        default=OPENCV_DATA,
+        metavar="DIR",
+        help=f"OpenCV sample data (default: {OPENCV_DATA}, from Debian's opencv-doc)",
+    )
     args = parser.parse_args(argv)
     try:
         run(args.out, args.data)

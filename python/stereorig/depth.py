@@ -6,6 +6,7 @@ OpenNI and RealSense deliver), not the range along the ray. Output depth is floa
 Point clouds are organized ``(H, W, 3)`` float32 (NaN where no value) or ``(N, 3)`` float32 (valid points
 only), camera frame, metres; colours are uint8 RGB.
 """
+
 from __future__ import annotations
 
 import math
@@ -84,10 +85,18 @@ def ray_table(camera: Union[CameraModel, DepthRayTable]) -> DepthRayTable:
     return table
 
 
-def depth_to_points(depth: Any, camera: Union[CameraModel, DepthRayTable], *, color: Any = None,
-                    organized: bool = False, normals: bool = False, depth_scale: float = 0.001,
-                    min_depth: float = 0.0, max_depth: float = math.inf,
-                    max_relative_jump: float = 0.05) -> PointCloud:
+def depth_to_points(
+    depth: Any,
+    camera: Union[CameraModel, DepthRayTable],
+    *,
+    color: Any = None,
+    organized: bool = False,
+    normals: bool = False,
+    depth_scale: float = 0.001,
+    min_depth: float = 0.0,
+    max_depth: float = math.inf,
+    max_relative_jump: float = 0.05,
+) -> PointCloud:
     """Point cloud of a depth image seen by ``camera`` (its size must be the image's): each pixel's ray through the
     camera model (distortion exact, rays cached per camera) times its depth.
 
@@ -95,8 +104,9 @@ def depth_to_points(depth: Any, camera: Union[CameraModel, DepthRayTable], *, co
     :meth:`DepthColorRegistration.color_to_depth`. ``normals``: unit normals from the organized cloud's
     4-neighbours, towards the camera, not across depth jumps above ``max_relative_jump * Z``. Depths outside
     [min_depth, max_depth] count as no value. The depth image is read in place when its rows are contiguous."""
-    pts, cols, nrm, idx = _core.depth_to_points(ray_table(camera), depth, depth_scale, min_depth, max_depth, color,
-                                                organized, normals, max_relative_jump)
+    pts, cols, nrm, idx = _core.depth_to_points(
+        ray_table(camera), depth, depth_scale, min_depth, max_depth, color, organized, normals, max_relative_jump
+    )
     return PointCloud(pts, cols, nrm, idx)
 
 
@@ -158,8 +168,9 @@ def _projections(rig: Any) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.floa
     if hasattr(rig, "left") and hasattr(rig, "right") and hasattr(rig, "R") and hasattr(rig, "T"):
         rect = stereo_rectify(rig.left, rig.right, rig.R, rig.T)
         return rect.P1, rect.P2
-    raise TypeError(f"rig: expected a Rectification, StereoCalibration, Calibration or a calibration file, got "
-                    f"{type(rig).__name__}")
+    raise TypeError(
+        f"rig: expected a Rectification, StereoCalibration, Calibration or a calibration file, got {type(rig).__name__}"
+    )
 
 
 __all__ = [

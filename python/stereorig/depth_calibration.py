@@ -24,6 +24,7 @@
 Depth images: uint16 millimetres (0 = no value) or float32 metres (NaN or 0 = no value); depth is the Z coordinate
 in the IR (depth) camera frame.
 """
+
 from __future__ import annotations
 
 import os
@@ -84,20 +85,39 @@ class DepthCorrectionFit:
         c = self.correction
         return {
             "model": "z_true = a + b z + c z^2",
-            "a": c.a, "b": c.b, "c": c.c, "degree": self.degree, "std": self.std,
-            "samples": self.samples, "rejected": self.rejected,
-            "rms_before_m": self.rms_before, "rms_after_m": self.rms_after, "z_range_m": list(self.z_range),
+            "a": c.a,
+            "b": c.b,
+            "c": c.c,
+            "degree": self.degree,
+            "std": self.std,
+            "samples": self.samples,
+            "rejected": self.rejected,
+            "rms_before_m": self.rms_before,
+            "rms_after_m": self.rms_after,
+            "z_range_m": list(self.z_range),
             "views": [
-                {"distance_m": float(d), "samples": int(n), "bias_before_m": float(b), "bias_after_m": float(a),
-                 "rms_after_m": float(r)}
-                for d, n, b, a, r in zip(self.view_distance, self.view_samples, self.view_bias_before,
-                                         self.view_bias_after, self.view_rms_after)
+                {
+                    "distance_m": float(d),
+                    "samples": int(n),
+                    "bias_before_m": float(b),
+                    "bias_after_m": float(a),
+                    "rms_after_m": float(r),
+                }
+                for d, n, b, a, r in zip(
+                    self.view_distance,
+                    self.view_samples,
+                    self.view_bias_before,
+                    self.view_bias_after,
+                    self.view_rms_after,
+                )
             ],
         }
 
     def __repr__(self) -> str:
-        return (f"DepthCorrectionFit({self.correction!r}, samples={self.samples}, "
-                f"rms {1000 * self.rms_before:.2f} -> {1000 * self.rms_after:.2f} mm)")
+        return (
+            f"DepthCorrectionFit({self.correction!r}, samples={self.samples}, "
+            f"rms {1000 * self.rms_before:.2f} -> {1000 * self.rms_after:.2f} mm)"
+        )
 
 
 def _degree(degree: Any) -> int:
@@ -108,8 +128,9 @@ def _degree(degree: Any) -> int:
     return int(degree)
 
 
-def fit_depth_correction(z_measured: Any, z_true: Any, degree: int = 2, *,
-                         reject_sigma: float = 3.0) -> DepthCorrectionFit:
+def fit_depth_correction(
+    z_measured: Any, z_true: Any, degree: int = 2, *, reject_sigma: float = 3.0
+) -> DepthCorrectionFit:
     """Least squares of ``z_true`` (m) against ``z_measured`` (m), same-length arrays: ``z_true = a + b z (+ c z^2)``.
     Samples beyond ``reject_sigma`` robust sigmas are dropped and the fit repeated (0: keep all). Copies the samples
     into C++; the GIL is released."""
@@ -156,8 +177,11 @@ def fit_depth_correction_from_planes(
         if board is None:
             raise ValueError("board: give the board (or regions) so the depth is compared on the board only")
         regions = [board_region(board)] * len(depth_images)
-    return DepthCorrectionFit(_core.fit_depth_correction_from_planes(
-        list(depth_images), poses, list(regions), ir_camera, depth_offset, _degree(degree), float(reject_sigma)))
+    return DepthCorrectionFit(
+        _core.fit_depth_correction_from_planes(
+            list(depth_images), poses, list(regions), ir_camera, depth_offset, _degree(degree), float(reject_sigma)
+        )
+    )
 
 
 def apply_depth_correction(depth: Any, correction: Any) -> npt.NDArray[Any]:
@@ -227,13 +251,19 @@ class DepthCameraCalibration:
     def report(self) -> Dict[str, Any]:
         """JSON-ready summary: extrinsics (R, t m, |t|), offset, correction, and the per-view / per-pair errors."""
         out: Dict[str, Any] = {
-            "color_from_depth": {"R": self.color_from_depth.R.tolist(), "t": self.color_from_depth.t.tolist(),
-                                 "baseline_m": float(np.linalg.norm(self.color_from_depth.t))},
+            "color_from_depth": {
+                "R": self.color_from_depth.R.tolist(),
+                "t": self.color_from_depth.t.tolist(),
+                "baseline_m": float(np.linalg.norm(self.color_from_depth.t)),
+            },
             "depth_offset_px": list(self.depth_offset),
             "correction": {"a": self.correction.a, "b": self.correction.b, "c": self.correction.c},
             "ir": {"model": self.ir.model, "size": list(self.ir.size), "params": list(map(float, self.ir.params))},
-            "color": {"model": self.color.model, "size": list(self.color.size),
-                      "params": list(map(float, self.color.params))},
+            "color": {
+                "model": self.color.model,
+                "size": list(self.color.size),
+                "params": list(map(float, self.color.params)),
+            },
             "dropped": [{"pair": n, "reason": r} for n, r in self.dropped],
         }
         if self.ir_calibration is not None:
@@ -253,9 +283,11 @@ class DepthCameraCalibration:
 
     def __repr__(self) -> str:
         t = self.color_from_depth.t
-        return (f"DepthCameraCalibration(ir={self.ir.size}, color={self.color.size}, "
-                f"|color_from_depth.t|={1000 * float(np.linalg.norm(t)):.2f} mm, depth_offset={self.depth_offset}, "
-                f"{self.correction!r})")
+        return (
+            f"DepthCameraCalibration(ir={self.ir.size}, color={self.color.size}, "
+            f"|color_from_depth.t|={1000 * float(np.linalg.norm(t)):.2f} mm, depth_offset={self.depth_offset}, "
+            f"{self.correction!r})"
+        )
 
 
 def _load_ir(images: Sequence[Any], low: float, high: float) -> List[npt.NDArray[np.uint8]]:
@@ -279,8 +311,16 @@ def _load_ir(images: Sequence[Any], low: float, high: float) -> List[npt.NDArray
     return out
 
 
-def calibrate_ir(ir_images: Sequence[Any], board: Any, model: str = "plumb_bob", *, low_percent: float = 0.5,
-                 high_percent: float = 99.5, threads: int = 0, **options: Any) -> CameraCalibration:
+def calibrate_ir(
+    ir_images: Sequence[Any],
+    board: Any,
+    model: str = "plumb_bob",
+    *,
+    low_percent: float = 0.5,
+    high_percent: float = 99.5,
+    threads: int = 0,
+    **options: Any,
+) -> CameraCalibration:
     """:func:`stereorig.calibrate` for IR frames as the sensor gives them: uint16 (GRAY16, e.g. a 10-bit range),
     float32 or uint8, paths (16-bit PNGs stay 16-bit) or arrays, each stretched by :func:`ir_to_8bit` before
     detection. ``options`` are those of :func:`stereorig.calibrate`."""
@@ -329,24 +369,39 @@ def calibrate_depth_camera(
         if isinstance(seq, (str, os.PathLike, np.ndarray)) or not isinstance(seq, (list, tuple)):
             raise TypeError(f"{name}: expected a list of file paths or numpy images, got {type(seq).__name__}")
     if len(color_images) != len(ir_images):
-        raise ValueError(f"color_images: expected one per IR image ({len(ir_images)}, None for an IR-only view), "
-                         f"got {len(color_images)}")
-    if depth_images is not None and (not isinstance(depth_images, (list, tuple)) or len(depth_images) != len(ir_images)):
-        raise ValueError(f"depth_images: expected a list with one entry per IR image ({len(ir_images)}), None where "
-                         "there is no depth")
+        raise ValueError(
+            f"color_images: expected one per IR image ({len(ir_images)}, None for an IR-only view), "
+            f"got {len(color_images)}"
+        )
+    if depth_images is not None and (
+        not isinstance(depth_images, (list, tuple)) or len(depth_images) != len(ir_images)
+    ):
+        raise ValueError(
+            f"depth_images: expected a list with one entry per IR image ({len(ir_images)}), None where "
+            "there is no depth"
+        )
     offset = tuple(float(v) for v in depth_offset)
     if len(offset) != 2 or not all(np.isfinite(offset)):
         raise ValueError(f"depth_offset: expected finite (dx, dy) pixels, got {depth_offset!r}")
     _degree(correction_degree)
-    ir_cal = calibrate_ir(list(ir_images), target, ir_model, low_percent=ir_low_percent,
-                          high_percent=ir_high_percent, threads=threads, **options)
+    ir_cal = calibrate_ir(
+        list(ir_images),
+        target,
+        ir_model,
+        low_percent=ir_low_percent,
+        high_percent=ir_high_percent,
+        threads=threads,
+        **options,
+    )
     color_index = [i for i, c in enumerate(color_images) if c is not None]
     color_cal = calibrate([color_images[i] for i in color_index], target, color_model, threads=threads, **options)
 
-    ir_view = {n: k for k, n in enumerate(ir_cal.view_names)}           # "image i" -> IR view
+    ir_view = {n: k for k, n in enumerate(ir_cal.view_names)}  # "image i" -> IR view
     color_view = {n: k for k, n in enumerate(color_cal.view_names)}
-    color_names = [os.fspath(c) if isinstance(c, (str, os.PathLike)) else f"image {j}"
-                   for j, c in enumerate(color_images[i] for i in color_index)]
+    color_names = [
+        os.fspath(c) if isinstance(c, (str, os.PathLike)) else f"image {j}"
+        for j, c in enumerate(color_images[i] for i in color_index)
+    ]
     obj, irp, cp, used, dropped = [], [], [], [], []
     for j, i in enumerate(color_index):
         name = f"pair {i}"
@@ -366,10 +421,12 @@ def calibrate_depth_camera(
         cp.append(color_cal.image_points[b][[ib[c] for c in common]])
         used.append(name)
     if not used:
-        raise _core.CalibrationError("no pair has the board in both the IR and the colour image: the cameras must "
-                                     "see the board at the same time")
-    raw = _core.stereo_calibrate_depth_color(obj, irp, cp, ir_cal.camera, color_cal.camera,
-                                             fix_intrinsics=fix_intrinsics)
+        raise _core.CalibrationError(
+            "no pair has the board in both the IR and the colour image: the cameras must see the board at the same time"
+        )
+    raw = _core.stereo_calibrate_depth_color(
+        obj, irp, cp, ir_cal.camera, color_cal.camera, fix_intrinsics=fix_intrinsics
+    )
     stereo = StereoCalibration(raw, used)
     stereo.dropped = dropped + stereo.dropped
     stereo.left_calibration, stereo.right_calibration = ir_cal, color_cal
@@ -389,11 +446,13 @@ def calibrate_depth_camera(
             depths.append(d)
             poses.append(ir_cal.cam_from_board[k])
         if not depths:
-            raise _core.CalibrationError("depth_images: no depth image belongs to a view where the IR camera found "
-                                         "the board")
+            raise _core.CalibrationError(
+                "depth_images: no depth image belongs to a view where the IR camera found the board"
+            )
         # The poses and the camera of one solve (the mono IR calibration) describe the planes consistently.
-        fit = fit_depth_correction_from_planes(depths, poses, ir_cal.camera, target, depth_offset=offset,
-                                               degree=correction_degree)
+        fit = fit_depth_correction_from_planes(
+            depths, poses, ir_cal.camera, target, depth_offset=offset, degree=correction_degree
+        )
         result.correction_fit = fit
         result.correction = fit.correction
     return result

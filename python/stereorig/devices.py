@@ -14,6 +14,7 @@ read-only, ``.copy()`` them to modify. ``read()`` waits without holding the GIL.
 unplugged, timeout, a mode the device does not offer) raise :class:`stereorig.DeviceError`, an ``OSError``
 naming the URI; the device can be closed and opened again.
 """
+
 from __future__ import annotations
 
 from typing import Dict, List, Union

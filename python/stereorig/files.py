@@ -3,6 +3,7 @@
 The format is detected from the content on load. Errors are :class:`stereorig.FormatError` (a
 ``ValueError``) naming the file, the key and the problem.
 """
+
 from __future__ import annotations
 
 import os

@@ -1,4 +1,5 @@
 """Two-view geometry: fundamental and essential matrices, epipolar lines, relative pose, triangulation."""
+
 from __future__ import annotations
 
 from typing import Any, List, Tuple
@@ -12,12 +13,20 @@ FloatArray = npt.NDArray[np.float64]
 Mask = npt.NDArray[np.bool_]
 
 
-def find_fundamental(left_points: Any, right_points: Any, method: str = "ransac", threshold: float = 1.0,
-                     confidence: float = 0.999, max_iterations: int = 10000, seed: int = 0) -> Tuple[FloatArray, Mask]:
+def find_fundamental(
+    left_points: Any,
+    right_points: Any,
+    method: str = "ransac",
+    threshold: float = 1.0,
+    confidence: float = 0.999,
+    max_iterations: int = 10000,
+    seed: int = 0,
+) -> Tuple[FloatArray, Mask]:
     """(F, inlier mask) from matched pixels, like ``cv2.findFundamentalMat``: "ransac" (LO-RANSAC, Sampson
     distance ``threshold`` in px, then refined on the inliers) or "8point" (normalized, all matches)."""
-    out: Tuple[FloatArray, Mask] = _core.find_fundamental(left_points, right_points, method, threshold, confidence,
-                                                          max_iterations, seed)
+    out: Tuple[FloatArray, Mask] = _core.find_fundamental(
+        left_points, right_points, method, threshold, confidence, max_iterations, seed
+    )
     return out
 
 
@@ -40,12 +49,14 @@ def essential_from_fundamental(F: Any, K_left: Any, K_right: Any) -> FloatArray:
     return out
 
 
-def recover_pose(E: Any, left_points: Any, right_points: Any, K_left: Any, K_right: Any,
-                 max_depth: float = 50.0) -> Tuple[FloatArray, FloatArray, Mask]:
+def recover_pose(
+    E: Any, left_points: Any, right_points: Any, K_left: Any, K_right: Any, max_depth: float = 50.0
+) -> Tuple[FloatArray, FloatArray, Mask]:
     """(R, t with |t| = 1, mask of matches in front of both cameras) of the four decompositions of E, chosen by
     the cheirality test, like ``cv2.recoverPose``."""
-    out: Tuple[FloatArray, FloatArray, Mask] = _core.recover_pose(E, left_points, right_points, K_left, K_right,
-                                                                  max_depth)
+    out: Tuple[FloatArray, FloatArray, Mask] = _core.recover_pose(
+        E, left_points, right_points, K_left, K_right, max_depth
+    )
     return out
 
 
@@ -54,5 +65,11 @@ def depth_resolution(depth: float, focal_px: float, baseline: float, disparity_s
     return float(_core.depth_resolution(depth, focal_px, baseline, disparity_step))
 
 
-__all__: List[str] = ["find_fundamental", "epilines", "triangulate", "essential_from_fundamental", "recover_pose",
-                      "depth_resolution"]
+__all__: List[str] = [
+    "find_fundamental",
+    "epilines",
+    "triangulate",
+    "essential_from_fundamental",
+    "recover_pose",
+    "depth_resolution",
+]

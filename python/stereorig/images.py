@@ -1,4 +1,5 @@
 """Image files as numpy arrays, colour in RGB order."""
+
 from __future__ import annotations
 
 import numpy as np

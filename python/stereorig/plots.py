@@ -4,6 +4,7 @@ Needs matplotlib (``pip install stereorig[plots]``), imported only when a plot i
 matplotlib's Agg canvas directly, never through pyplot: no window, no global backend switch, safe in threads and
 in a user's interactive session.
 """
+
 from __future__ import annotations
 
 import math
@@ -182,8 +183,16 @@ def _per_view_error(data: _Data, Figure: Any, Canvas: Any, path: str) -> str:
     ax.axhline(data.rms, color="k", linestyle="--", linewidth=1.0, label=f"overall RMS {data.rms:.3f} px")
     top = float(np.nanmax(rms)) if finite.size else 1.0
     for i in np.nonzero(rejected_per_view)[0]:
-        ax.annotate(f"-{rejected_per_view[i]}", (float(x[i]), float(rms[i])), xytext=(0, 2),
-                    textcoords="offset points", ha="center", va="bottom", fontsize=8, color=_REJECTED)
+        ax.annotate(
+            f"-{rejected_per_view[i]}",
+            (float(x[i]), float(rms[i])),
+            xytext=(0, 2),
+            textcoords="offset points",
+            ha="center",
+            va="bottom",
+            fontsize=8,
+            color=_REJECTED,
+        )
     ax.set_ylim(0.0, 1.3 * max(top, data.rms) if max(top, data.rms) > 0 else 1.0)  # room for the legend
     ax.set_xlim(-0.6, v - 0.4)
     if v <= 40:
@@ -221,8 +230,10 @@ def _residuals(data: _Data, Figure: Any, Canvas: Any, path: str) -> str:
         ax.legend(loc="lower right", fontsize=8)
     key = _nice_length(typical)
     ax.quiverkey(q, 0.88, 1.03, key, f"{key:g} px", labelpos="E", coordinates="axes")
-    ax.set_title(f"Residuals (projected - observed), arrows magnified x{scale:.0f}\n"
-                 f"{len(pts)} corners, RMS {data.rms:.3f} px", fontsize=11)
+    ax.set_title(
+        f"Residuals (projected - observed), arrows magnified x{scale:.0f}\n{len(pts)} corners, RMS {data.rms:.3f} px",
+        fontsize=11,
+    )
     return _save(fig, Canvas, path)
 
 
@@ -236,8 +247,14 @@ def _coverage(data: _Data, Figure: Any, Canvas: Any, path: str) -> str:
     edges_x = np.linspace(-0.5, data.width - 0.5, nx + 1)
     edges_y = np.linspace(-0.5, data.height - 0.5, ny + 1)
     counts, _, _ = np.histogram2d(pts[:, 1], pts[:, 0], bins=(edges_y, edges_x))
-    im = ax.imshow(counts, extent=(-0.5, data.width - 0.5, data.height - 0.5, -0.5), cmap="viridis",
-                   interpolation="nearest", origin="upper", vmin=0)
+    im = ax.imshow(
+        counts,
+        extent=(-0.5, data.width - 0.5, data.height - 0.5, -0.5),
+        cmap="viridis",
+        interpolation="nearest",
+        origin="upper",
+        vmin=0,
+    )
     for p, m in zip(data.points, data.inliers):  # each view's board outline
         hull = _convex_hull(p[m & np.all(np.isfinite(p), axis=1)])
         if len(hull) >= 3:
@@ -246,13 +263,13 @@ def _coverage(data: _Data, Figure: Any, Canvas: Any, path: str) -> str:
     cbar = fig.colorbar(im, ax=ax, shrink=0.8)
     cbar.set_label(f"corners per cell ({data.width / nx:.0f} x {data.height / ny:.0f} px)")
     empty = 100.0 * float(np.mean(counts == 0))
-    ax.set_title(f"Corner coverage\n{len(pts)} corners in {data.views} views, {empty:.0f} % of cells empty",
-                 fontsize=11)
+    ax.set_title(
+        f"Corner coverage\n{len(pts)} corners in {data.views} views, {empty:.0f} % of cells empty", fontsize=11
+    )
     return _save(fig, Canvas, path)
 
 
-def _uncertainty(result: CalibrationResultLike, data: _Data, Figure: Any, Canvas: Any, colors: Any,
-                 path: str) -> str:
+def _uncertainty(result: CalibrationResultLike, data: _Data, Figure: Any, Canvas: Any, colors: Any, path: str) -> str:
     nx = 64
     ny = max(2, int(round(nx * data.height / data.width)))
     xs = np.linspace(0.0, data.width - 1.0, nx)
@@ -274,8 +291,14 @@ def _uncertainty(result: CalibrationResultLike, data: _Data, Figure: Any, Canvas
     hi = float(sigma[ok].max()) if ok.any() else 1.0
     # A log scale when the range is wide (the edges of the image are typically 10-50x worse than the centre).
     norm = colors.LogNorm(vmin=lo, vmax=hi) if lo > 0 and hi / lo > 4 else colors.Normalize(vmin=lo, vmax=hi)
-    im = ax.imshow(masked, extent=(-0.5, data.width - 0.5, data.height - 0.5, -0.5), cmap="magma", norm=norm,
-                   interpolation="bilinear", origin="upper")
+    im = ax.imshow(
+        masked,
+        extent=(-0.5, data.width - 0.5, data.height - 0.5, -0.5),
+        cmap="magma",
+        norm=norm,
+        interpolation="bilinear",
+        origin="upper",
+    )
     levels = _nice_levels(lo, hi)
     if levels:
         cs = ax.contour(gx, gy, masked, levels=levels, colors="white", linewidths=0.8)
@@ -289,8 +312,11 @@ def _uncertainty(result: CalibrationResultLike, data: _Data, Figure: Any, Canvas
         result.projection_uncertainty(np.array([[(data.width - 1) / 2.0, (data.height - 1) / 2.0]])), dtype=np.float64
     ).reshape(-1)
     centre_text = f"{float(centre[0]):.3g} px at the centre, " if centre.size == 1 else ""
-    ax.set_title(f"Projection uncertainty (1 sigma)\n{centre_text}{hi:.3g} px at worst on this grid"
-                 + ("" if ok.all() else f" ({int((~ok).sum())} grid points undefined)"), fontsize=11)
+    ax.set_title(
+        f"Projection uncertainty (1 sigma)\n{centre_text}{hi:.3g} px at worst on this grid"
+        + ("" if ok.all() else f" ({int((~ok).sum())} grid points undefined)"),
+        fontsize=11,
+    )
     return _save(fig, Canvas, path)
 
 

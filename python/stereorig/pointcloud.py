@@ -4,6 +4,7 @@ Points are ``(N, 3)`` or organized ``(H, W, 3)`` (any real dtype, stored as floa
 of the same leading shape (uint8 RGB, or grey ``(N,)`` / ``(H, W)`` repeated to RGB) and ``normals`` (same shape
 as the points). A :class:`stereorig.PointCloud` may be passed instead of the arrays.
 """
+
 from __future__ import annotations
 
 import os
@@ -33,16 +34,29 @@ def _arrays(points: Any, colors: Any, normals: Any) -> Tuple[Any, Any, Any]:
     return points, colors, normals
 
 
-def write_ply(path: PathLike, points: Any, colors: Optional[npt.ArrayLike] = None,
-              normals: Optional[npt.ArrayLike] = None, *, binary: bool = True) -> int:
+def write_ply(
+    path: PathLike,
+    points: Any,
+    colors: Optional[npt.ArrayLike] = None,
+    normals: Optional[npt.ArrayLike] = None,
+    *,
+    binary: bool = True,
+) -> int:
     """Writes a PLY file (``binary`` little-endian, else ASCII) with vertex properties x y z, then red green blue
     and nx ny nz when given. Points with a non-finite coordinate are skipped. Returns the number written."""
     p, c, n = _arrays(points, colors, normals)
     return int(_core.write_ply(os.fspath(path), p, c, n, binary))
 
 
-def write_pcd(path: PathLike, points: Any, colors: Optional[npt.ArrayLike] = None,
-              normals: Optional[npt.ArrayLike] = None, *, binary: bool = True, organized: bool = True) -> int:
+def write_pcd(
+    path: PathLike,
+    points: Any,
+    colors: Optional[npt.ArrayLike] = None,
+    normals: Optional[npt.ArrayLike] = None,
+    *,
+    binary: bool = True,
+    organized: bool = True,
+) -> int:
     """Writes a PCD v0.7 file (``DATA binary`` or ``ascii``) with FIELDS x y z [rgb] [normal_x normal_y normal_z]
     (rgb packed as 0x00RRGGBB, TYPE U). An (H, W, 3) cloud with ``organized`` keeps its grid and NaN points (PCL's
     organized cloud); otherwise only finite points are written. Returns the number of points stored."""

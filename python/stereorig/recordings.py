@@ -1,6 +1,7 @@
 """Recordings in the portable format (``stereorig record``, :class:`stereorig.DirectoryRecorder`) as inputs to
 offline work: record a board session on the robot, calibrate on a desk. ``frames.csv`` lists every frame; a stereo
 rig's right camera is stored as ``<stream>_1`` (``color/`` and ``color_1/``)."""
+
 from __future__ import annotations
 
 import csv

@@ -1,6 +1,7 @@
 """Stereo rectification with OpenCV's definitions: Bouguet's calibrated method (``cv2.stereoRectify``'s R1 R2 P1 P2
 Q, ``alpha``, new size, valid ROIs, zero disparity) and Hartley's uncalibrated one (``cv2.stereoRectifyUncalibrated``).
 """
+
 from __future__ import annotations
 
 from typing import Any, Optional, Tuple
@@ -19,8 +20,9 @@ class Rectification:
     ``size`` (w, h), ``vertical``, ``baseline``; ``left_camera``/``right_camera`` carry ROS camera_info's R and P
     (the right P with ``Tx = -fx' B``); ``rectify(left, right)`` remaps a pair (maps built on first use)."""
 
-    def __init__(self, raw: _core.StereoRectifyResult, left: CameraModel, right: CameraModel, R: FloatArray,
-                 T: FloatArray) -> None:
+    def __init__(
+        self, raw: _core.StereoRectifyResult, left: CameraModel, right: CameraModel, R: FloatArray, T: FloatArray
+    ) -> None:
         self._raw = raw
         self.R1: FloatArray = raw.R1
         self.R2: FloatArray = raw.R2
@@ -54,8 +56,16 @@ class Rectification:
         return c
 
 
-def stereo_rectify(left: CameraModel, right: CameraModel, R: Any, T: Any, *, alpha: float = -1.0,
-                   zero_disparity: bool = True, new_size: Optional[Tuple[int, int]] = None) -> Rectification:
+def stereo_rectify(
+    left: CameraModel,
+    right: CameraModel,
+    R: Any,
+    T: Any,
+    *,
+    alpha: float = -1.0,
+    zero_disparity: bool = True,
+    new_size: Optional[Tuple[int, int]] = None,
+) -> Rectification:
     """Bouguet's rectification of a calibrated pair (R, T = right_from_left), like ``cv2.stereoRectify``:
     ``alpha`` -1 (OpenCV's default scaling), 0 (only valid pixels) .. 1 (every source pixel); ``zero_disparity``
     gives both views one principal point."""
@@ -66,12 +76,14 @@ def stereo_rectify(left: CameraModel, right: CameraModel, R: Any, T: Any, *, alp
     return Rectification(raw, left, right, np.asarray(R, dtype=np.float64), np.asarray(T, dtype=np.float64))
 
 
-def stereo_rectify_uncalibrated(left_points: Any, right_points: Any, F: Any, image_size: Tuple[int, int],
-                                threshold: float = 5.0) -> Tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
+def stereo_rectify_uncalibrated(
+    left_points: Any, right_points: Any, F: Any, image_size: Tuple[int, int], threshold: float = 5.0
+) -> Tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
     """Hartley's rectifying homographies (H1, H2) from F and matches, like ``cv2.stereoRectifyUncalibrated``;
     matches farther than ``threshold`` px from their epipolar lines are not used (third value: inlier mask)."""
     out: Tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]] = _core.stereo_rectify_uncalibrated(
-        left_points, right_points, F, image_size, threshold)
+        left_points, right_points, F, image_size, threshold
+    )
     return out
 
 

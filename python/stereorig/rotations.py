@@ -1,4 +1,5 @@
 """Rotation helpers beyond the compiled ones."""
+
 from __future__ import annotations
 
 import numpy as np

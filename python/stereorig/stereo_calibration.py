@@ -4,6 +4,7 @@
 ``right_from_left`` (OpenCV's R, T) on the reprojection error in both images; :func:`calibrate_stereo` detects,
 calibrates each camera, pairs the views and calls it.
 """
+
 from __future__ import annotations
 
 import os
@@ -74,8 +75,10 @@ class StereoCalibration:
         }
 
     def __repr__(self) -> str:
-        return (f"StereoCalibration(pairs={len(self.pair_names)}, rms={self.rms:.4f} px, "
-                f"baseline={self.baseline:.5f}+-{self.baseline_std:.5f})")
+        return (
+            f"StereoCalibration(pairs={len(self.pair_names)}, rms={self.rms:.4f} px, "
+            f"baseline={self.baseline:.5f}+-{self.baseline_std:.5f})"
+        )
 
 
 def stereo_calibrate(
@@ -108,11 +111,19 @@ def stereo_calibrate(
     left = _views(left_points, 2, "left_points")
     right = _views(right_points, 2, "right_points")
     names = list(pair_names) if pair_names is not None else [f"pair {i}" for i in range(len(obj))]
-    raw = _core.stereo_calibrate(obj, left, right, left_camera, right_camera, fix_intrinsics=fix_intrinsics,
-                                 fix_principal_point=fix_principal_point, fix_aspect_ratio=fix_aspect_ratio,
-                                 zero_tangent_dist=zero_tangent_dist,
-                                 num_radial=-1 if num_radial is None else int(num_radial),
-                                 max_pair_rotation_deg=max_pair_rotation_deg)
+    raw = _core.stereo_calibrate(
+        obj,
+        left,
+        right,
+        left_camera,
+        right_camera,
+        fix_intrinsics=fix_intrinsics,
+        fix_principal_point=fix_principal_point,
+        fix_aspect_ratio=fix_aspect_ratio,
+        zero_tangent_dist=zero_tangent_dist,
+        num_radial=-1 if num_radial is None else int(num_radial),
+        max_pair_rotation_deg=max_pair_rotation_deg,
+    )
     return StereoCalibration(raw, names)
 
 
@@ -132,7 +143,8 @@ def calibrate_stereo(
     one image only are dropped with a message (``.dropped``). ``options`` go to both mono calibrations."""
     if len(left_images) != len(right_images):
         raise _core.CalibrationError(
-            f"right_images: expected one per left image ({len(left_images)}), got {len(right_images)}")
+            f"right_images: expected one per left image ({len(left_images)}), got {len(right_images)}"
+        )
     names = [_pair_name(a, b, i) for i, (a, b) in enumerate(zip(left_images, right_images))]
     mono = {}
     for side, images in (("left", left_images), ("right", right_images)):
@@ -140,8 +152,10 @@ def calibrate_stereo(
         mono[side] = calibrate(labelled, target, model, threads=threads, **options)
     lc, rc = mono["left"], mono["right"]
     if tuple(lc.image_size) != tuple(rc.image_size):
-        raise _core.CalibrationError(f"the left images are {lc.image_size[0]}x{lc.image_size[1]} but the right ones "
-                                     f"{rc.image_size[0]}x{rc.image_size[1]}: a rig needs one image size")
+        raise _core.CalibrationError(
+            f"the left images are {lc.image_size[0]}x{lc.image_size[1]} but the right ones "
+            f"{rc.image_size[0]}x{rc.image_size[1]}: a rig needs one image size"
+        )
     left_index = {n: i for i, n in enumerate(lc.view_names)}
     right_index = {n: i for i, n in enumerate(rc.view_names)}
     obj, lp, rp, used, dropped = [], [], [], [], []
@@ -167,8 +181,9 @@ def calibrate_stereo(
         rp.append(rc.image_points[j][[ri[c] for c in common]])
         used.append(names[k])
     if not used:
-        raise _core.CalibrationError("no pair has the board in both images: the cameras must see the board at "
-                                     "the same time")
+        raise _core.CalibrationError(
+            "no pair has the board in both images: the cameras must see the board at the same time"
+        )
     result = stereo_calibrate(obj, lp, rp, lc.camera, rc.camera, fix_intrinsics=fix_intrinsics, pair_names=used)
     result.dropped = dropped + result.dropped
     result.left_calibration, result.right_calibration = lc, rc

@@ -18,6 +18,7 @@ Depth images returned here are float32 metres with NaN where there is no value.
 >>> reference = sl.reference_image(projector, z0=1.0)
 >>> depth = sl.decode_speckle(frame.ir, reference, f=580, b=0.075, z0=1.0)
 """
+
 from __future__ import annotations
 
 import math
@@ -89,8 +90,18 @@ def reference_image(projector: SpeckleProjector, z0: float = 1.0, noise: bool = 
     return _core.speckle_reference(projector, float(z0), bool(noise), **options)
 
 
-def decode_speckle(ir: Any, reference: Any, f: float = 580.0, b: float = 0.075, z0: float = 1.0, method: str = "block",
-                   z_min: float = 0.5, z_max: float = 5.0, return_disparity: bool = False, **options: Any) -> Any:
+def decode_speckle(
+    ir: Any,
+    reference: Any,
+    f: float = 580.0,
+    b: float = 0.075,
+    z0: float = 1.0,
+    method: str = "block",
+    z_min: float = 0.5,
+    z_max: float = 5.0,
+    return_disparity: bool = False,
+    **options: Any,
+) -> Any:
     """Depth (float32 (H, W) metres, NaN where the pattern is not matched) of an IR speckle image.
 
     Matches ``ir`` against ``reference`` along rows with StereoBlockMatcher (``method="block"``, the fast one)
@@ -133,8 +144,9 @@ def speckle_depth_from_disparity(d: Any, f: float = 580.0, b: float = 0.075, z0:
     return float(z) if z.ndim == 0 else z
 
 
-def speckle_disparity_range(z_min: float, z_max: float, f: float = 580.0, b: float = 0.075,
-                            z0: float = 1.0) -> tuple[int, int]:
+def speckle_disparity_range(
+    z_min: float, z_max: float, f: float = 580.0, b: float = 0.075, z0: float = 1.0
+) -> tuple[int, int]:
     """(min_disparity, num_disparities) the decoder searches for depths [z_min, z_max]."""
     decoder = SpeckleDecoder(f=f, b=b, z0=z0, z_min=z_min, z_max=z_max)
     return decoder.min_disparity, decoder.num_disparities

@@ -3,6 +3,7 @@
 Corner ids are shared by every target kind: ``id = r * cols + c`` over the inner-corner grid, board point
 ``(c * square, r * square, 0)`` in metres, so detections, object points and stereo pairs agree.
 """
+
 from __future__ import annotations
 
 from typing import Any, List, Optional, Sequence, Tuple, Union
@@ -53,8 +54,10 @@ def detect_many(images: Sequence[Any], target: TargetLike, *, threads: int = 0, 
     """:func:`detect` over many images in parallel (``threads`` = 0: every core). Images without a board give
     ``found = False`` with a message; nothing raises for them. A (N, H, W[, C]) array counts as N images."""
     if isinstance(images, (str, bytes)) or (isinstance(images, np.ndarray) and images.ndim < 3):
-        raise TypeError("images: expected a list of images (numpy arrays), got " +
-                        (f"one {images.ndim}-D array" if isinstance(images, np.ndarray) else type(images).__name__))
+        raise TypeError(
+            "images: expected a list of images (numpy arrays), got "
+            + (f"one {images.ndim}-D array" if isinstance(images, np.ndarray) else type(images).__name__)
+        )
     return list(_core.detect_many(list(images), as_target(target), refine=refine, threads=threads))
 
 

@@ -12,6 +12,7 @@ put on ``LD_LIBRARY_PATH`` before the process starts:
 
 or from a shell: ``eval "$(stereorig virtual-camera --tree /tmp/oni-tree)"``.
 """
+
 from __future__ import annotations
 
 import glob
@@ -48,8 +49,7 @@ def make_openni2_tree(directory: str, system_drivers: Iterable[str] = DEFAULT_SY
     library = system_openni2_library()
     drivers = os.path.join(directory, "OpenNI2", "Drivers")
     os.makedirs(drivers, exist_ok=True)
-    links = {os.path.join(directory, "libOpenNI2.so.0"): library,
-             os.path.join(drivers, DRIVER_NAME): driver_path()}
+    links = {os.path.join(directory, "libOpenNI2.so.0"): library, os.path.join(drivers, DRIVER_NAME): driver_path()}
     system_folder = os.path.join(os.path.dirname(library), "OpenNI2", "Drivers")
     for name in system_drivers:
         if os.path.isfile(os.path.join(system_folder, name)):

@@ -101,7 +101,7 @@ def boot(
                         state["start"] = time.monotonic()
                     elif event.startswith("exit="):
                         state["exit"] = time.monotonic()
-                        state["status"] = int(event.split()[0][len("exit="):])
+                        state["status"] = int(event.split()[0][len("exit=") :])
                         finished.set()
                     elif event == "setup-failed":
                         state["setup_failed"] = True

@@ -6,6 +6,7 @@ Every present device is checked: it opens, streams depth and colour at its defau
 without drops, timestamps advance at the nominal rate, depth has plausible values, registration and the
 intrinsics work, and it can be closed and opened again. With no device plugged in, the run fails (you asked
 to test hardware)."""
+
 from __future__ import annotations
 
 import time

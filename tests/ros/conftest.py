@@ -4,6 +4,7 @@ Run as `make test-ros` (or `pytest tests/ros`); a run over all of tests/ skips c
 (`make test-python` must not need ROS), and nothing here imports ROS before a fixture needs it. The folder
 is a package so that this conftest does not shadow tests/conftest.py (whose opencv_data fixture is used).
 """
+
 from __future__ import annotations
 
 import os
@@ -51,8 +52,9 @@ def ros_env(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]
 
 
 @pytest.fixture(scope="session")
-def launch(ros_env: dict[str, str], tmp_path_factory: pytest.TempPathFactory
-           ) -> Iterator[Callable[[list[str], str], subprocess.Popen[bytes]]]:
+def launch(
+    ros_env: dict[str, str], tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[Callable[[list[str], str], subprocess.Popen[bytes]]]:
     """Starts a process in a ROS namespace, its output logged; all are stopped at the end of the session."""
     processes: list[subprocess.Popen[bytes]] = []
     logs = tmp_path_factory.mktemp("logs")

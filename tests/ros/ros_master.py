@@ -1,5 +1,6 @@
 """A private rosmaster on a free loopback port, and processes in its ROS graph. Imports neither pytest nor ROS,
 so that benchmarks/ros.py starts the same rig as the tests (tests/ros/conftest.py)."""
+
 from __future__ import annotations
 
 import os
@@ -39,9 +40,14 @@ def ros_environment(root: Path) -> dict[str, str]:
     manifest.parent.mkdir(parents=True)
     manifest.write_text(NODELET_MANIFEST)
     env = dict(os.environ)
-    env.update(ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}", ROS_IP="127.0.0.1", ROS_HOME=str(root / "home"),
-               ROS_LOG_DIR=str(root / "log"), ROS_PACKAGE_PATH=f"{root / 'packages'}:/usr/share",
-               PYTHONPATH=os.pathsep.join([str(site), *filter(None, [os.environ.get("PYTHONPATH")])]))
+    env.update(
+        ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}",
+        ROS_IP="127.0.0.1",
+        ROS_HOME=str(root / "home"),
+        ROS_LOG_DIR=str(root / "log"),
+        ROS_PACKAGE_PATH=f"{root / 'packages'}:/usr/share",
+        PYTHONPATH=os.pathsep.join([str(site), *filter(None, [os.environ.get("PYTHONPATH")])]),
+    )
     env.pop("ROS_NAMESPACE", None)
     return env
 
@@ -50,8 +56,9 @@ def start_master(env: dict[str, str], log_path: Path) -> subprocess.Popen[bytes]
     """rosmaster --core on env's port, returned once it answers; stopped (and AssertionError) if it does not."""
     port = env["ROS_MASTER_URI"].rsplit(":", 1)[1]
     with open(log_path, "wb") as log:
-        master = subprocess.Popen(["rosmaster", "--core", "-p", port], env=env, stdout=log,
-                                  stderr=subprocess.STDOUT, start_new_session=True)
+        master = subprocess.Popen(
+            ["rosmaster", "--core", "-p", port], env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
+        )
     proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
     deadline = time.monotonic() + START_TIMEOUT
     try:
@@ -71,8 +78,13 @@ def start_master(env: dict[str, str], log_path: Path) -> subprocess.Popen[bytes]
 def launch(command: list[str], namespace: str, env: dict[str, str], log_path: Path) -> subprocess.Popen[bytes]:
     """A process in a ROS namespace, in its own process group (see ``stop``), its output in ``log_path``."""
     with open(log_path, "wb") as log:  # the child holds its own descriptor
-        return subprocess.Popen(command, env=dict(env, ROS_NAMESPACE=namespace), stdout=log,
-                                stderr=subprocess.STDOUT, start_new_session=True)
+        return subprocess.Popen(
+            command,
+            env=dict(env, ROS_NAMESPACE=namespace),
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
 
 
 def stop(process: subprocess.Popen[bytes]) -> None:

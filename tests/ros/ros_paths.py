@@ -3,6 +3,7 @@
 Debian's ROS lives in /usr/lib/python3/dist-packages, next to Debian's NumPy 1: it is put *after* the venv's
 site-packages (sys.path here, a sitecustomize for the child processes) so the venv's NumPy 2 wins.
 """
+
 from __future__ import annotations
 
 import sys

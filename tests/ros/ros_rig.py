@@ -1,4 +1,5 @@
 """Message collection for the node tests (imports rospy)."""
+
 from __future__ import annotations
 
 import threading
@@ -45,5 +46,6 @@ def wait_for_connections(publisher: rospy.Publisher, count: int, timeout: float 
     deadline = time.monotonic() + timeout
     while publisher.get_num_connections() < count:
         assert time.monotonic() < deadline, (
-            f"{publisher.resolved_name}: {publisher.get_num_connections()} of {count} subscribers after {timeout} s")
+            f"{publisher.resolved_name}: {publisher.get_num_connections()} of {count} subscribers after {timeout} s"
+        )
         time.sleep(0.05)

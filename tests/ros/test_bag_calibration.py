@@ -10,6 +10,7 @@ same deterministic solver, hence the same numbers. They are compared to 1e-9 rel
 for a different floating-point summation order and fails on any change of a corner (those move the results by
 1e-6 and more).
 """
+
 from __future__ import annotations
 
 import glob
@@ -108,26 +109,43 @@ def assert_same_camera(a: stereorig.CameraModel, b: stereorig.CameraModel) -> No
 
 @pytest.mark.parametrize("encoding", ["mono8", "rgb8", "mono16"])
 def test_calibration_from_a_bag_equals_calibration_from_the_files(
-        file_calibration: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], encoding: str) -> None:
+    file_calibration: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], encoding: str
+) -> None:
     bag = tmp_path / "cam.bag"
     write_bag(bag, {LEFT: (images("left"), encoding, 0)})
-    status, out, err = run_cli(capsys, "calibrate", *BOARD, "--bag", bag, "--topic", LEFT, "-o", tmp_path / "cam.yaml",
-                               "--report", tmp_path / "r.json")
+    status, out, err = run_cli(
+        capsys,
+        "calibrate",
+        *BOARD,
+        "--bag",
+        bag,
+        "--topic",
+        LEFT,
+        "-o",
+        tmp_path / "cam.yaml",
+        "--report",
+        tmp_path / "r.json",
+    )
     assert status == 0, err
     views = len(images("left"))
     assert f"{REPEATS * views} frames: {views} views kept, {(REPEATS - 1) * views} within 10 px" in out
-    assert_same_camera(stereorig.load_camera(tmp_path / "cam.yaml"), stereorig.load_camera(file_calibration / "cam.yaml"))
+    assert_same_camera(
+        stereorig.load_camera(tmp_path / "cam.yaml"), stereorig.load_camera(file_calibration / "cam.yaml")
+    )
     ours, theirs = (json.loads((d / "r.json").read_text()) for d in (tmp_path, file_calibration))
     assert ours["rms"] == pytest.approx(theirs["rms"], rel=RTOL)
     assert np.allclose(list(ours["per_view_rms"].values()), list(theirs["per_view_rms"].values()), rtol=RTOL)
     # The views are named by topic and stamp: the first frame of each group of repeats.
-    expected = [f"{LEFT}@{(START_NS + REPEATS * k * PERIOD_NS) // 10**9}."
-                f"{(START_NS + REPEATS * k * PERIOD_NS) % 10**9:09d}" for k in range(views)]
+    expected = [
+        f"{LEFT}@{(START_NS + REPEATS * k * PERIOD_NS) // 10**9}.{(START_NS + REPEATS * k * PERIOD_NS) % 10**9:09d}"
+        for k in range(views)
+    ]
     assert list(ours["per_view_rms"]) == expected
 
 
-def test_bayer_bag_calibrates_like_the_files(file_calibration: Path, tmp_path: Path,
-                                             capsys: pytest.CaptureFixture[str]) -> None:
+def test_bayer_bag_calibrates_like_the_files(
+    file_calibration: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     # Demosaicing blurs a grey mosaic a little, so the corners (and numbers) are close to, not equal to, the files'.
     bag = tmp_path / "bayer.bag"
     write_bag(bag, {LEFT: (images("left"), "bayer_rggb8", 0)})
@@ -140,17 +158,32 @@ def test_bayer_bag_calibrates_like_the_files(file_calibration: Path, tmp_path: P
 def test_every_and_min_motion_choose_the_frames(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bag = tmp_path / "cam.bag"
     write_bag(bag, {LEFT: (images("left")[:4], "mono8", 0)})
-    status, out, err = run_cli(capsys, "calibrate", *BOARD, "--bag", bag, "--topic", LEFT, "--min-motion", "0",
-                               "-o", tmp_path / "a.yaml", "--report", tmp_path / "a.json")
+    status, out, err = run_cli(
+        capsys,
+        "calibrate",
+        *BOARD,
+        "--bag",
+        bag,
+        "--topic",
+        LEFT,
+        "--min-motion",
+        "0",
+        "-o",
+        tmp_path / "a.yaml",
+        "--report",
+        tmp_path / "a.json",
+    )
     assert status == 0, err
     assert "12 frames: 12 views kept, 0 within 0 px" in out  # 0: every frame with the board
-    status, out, err = run_cli(capsys, "calibrate", *BOARD, "--bag", bag, "--topic", LEFT, "--every", "3",
-                               "-o", tmp_path / "b.yaml")
+    status, out, err = run_cli(
+        capsys, "calibrate", *BOARD, "--bag", bag, "--topic", LEFT, "--every", "3", "-o", tmp_path / "b.yaml"
+    )
     assert status == 0, err
     assert "4 frames: 4 views kept, 0 within 10 px" in out  # every 3rd frame: the first of each view
     # A threshold above the distance between two of the views drops the later one too.
-    status, out, err = run_cli(capsys, "calibrate", *BOARD, "--bag", bag, "--topic", LEFT, "--min-motion", "1000",
-                               "-o", tmp_path / "c.yaml")
+    status, out, err = run_cli(
+        capsys, "calibrate", *BOARD, "--bag", bag, "--topic", LEFT, "--min-motion", "1000", "-o", tmp_path / "c.yaml"
+    )
     assert status == 1 and "1 views kept" in out and "at least 3" in err
 
 
@@ -161,17 +194,28 @@ def test_stereo_calibration_from_a_bag_equals_calibration_from_the_files(tmp_pat
     # A separate process from the venv's Python without ROS on its path: the CLI finds Debian's rosbag itself.
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     command = [sys.executable, "-m", "stereorig", "stereo-calibrate", *BOARD]
-    from_bag = subprocess.run([*command, "--bag", str(bag), "--left-topic", LEFT, "--right-topic", RIGHT,
-                               "-o", str(tmp_path / "bag")], capture_output=True, text=True, timeout=600, env=env)
+    from_bag = subprocess.run(
+        [*command, "--bag", str(bag), "--left-topic", LEFT, "--right-topic", RIGHT, "-o", str(tmp_path / "bag")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=env,
+    )
     assert from_bag.returncode == 0, from_bag.stderr
     views = len(images("left"))
     assert f"{REPEATS * views} pairs, skew median 3.000 ms, max 3.000 ms; unpaired: 1 left, 0 right" in from_bag.stdout
     assert f"{REPEATS * views} frames: {views} views kept" in from_bag.stdout
-    from_files = subprocess.run([*command, "--left", *images("left"), "--right", *images("right"),
-                                 "-o", str(tmp_path / "files")], capture_output=True, text=True, timeout=600)
+    from_files = subprocess.run(
+        [*command, "--left", *images("left"), "--right", *images("right"), "-o", str(tmp_path / "files")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert from_files.returncode == 0, from_files.stderr
     for name in ("left.yaml", "right.yaml"):
-        assert_same_camera(stereorig.load_camera(tmp_path / "bag" / name), stereorig.load_camera(tmp_path / "files" / name))
+        assert_same_camera(
+            stereorig.load_camera(tmp_path / "bag" / name), stereorig.load_camera(tmp_path / "files" / name)
+        )
     ours, theirs = (json.loads((tmp_path / d / "report.json").read_text()) for d in ("bag", "files"))
     for key in ("rms", "rms_left", "rms_right", "baseline_m", "baseline_std_m"):
         assert ours[key] == pytest.approx(theirs[key], rel=RTOL), key
@@ -179,7 +223,8 @@ def test_stereo_calibration_from_a_bag_equals_calibration_from_the_files(tmp_pat
     assert np.allclose(list(ours["per_pair_rms"].values()), list(theirs["per_pair_rms"].values()), rtol=RTOL)
     for key in ("rms", "max"):
         assert ours["rectified_vertical_error_px"][key] == pytest.approx(
-            theirs["rectified_vertical_error_px"][key], rel=RTOL)
+            theirs["rectified_vertical_error_px"][key], rel=RTOL
+        )
     first = next(iter(ours["per_pair_rms"]))
     assert first.startswith(f"{LEFT}@") and f"|{RIGHT}@" in first
 
@@ -191,28 +236,60 @@ def rig_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return bag
 
 
-def test_a_missing_topic_names_the_bag_topics(rig_bag: Path, tmp_path: Path,
-                                              capsys: pytest.CaptureFixture[str]) -> None:
-    status, _, err = run_cli(capsys, "calibrate", *BOARD, "--bag", rig_bag, "--topic", "/cam/image_raw",
-                             "-o", tmp_path / "c.yaml")
+def test_a_missing_topic_names_the_bag_topics(
+    rig_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, _, err = run_cli(
+        capsys, "calibrate", *BOARD, "--bag", rig_bag, "--topic", "/cam/image_raw", "-o", tmp_path / "c.yaml"
+    )
     assert status == 1 and len(err.splitlines()) == 1
     assert "--topic: topic '/cam/image_raw' is not in" in err
     assert f"{LEFT} (sensor_msgs/Image, 12 messages), {RIGHT} (sensor_msgs/Image, 12 messages)" in err
-    status, _, err = run_cli(capsys, "stereo-calibrate", *BOARD, "--bag", rig_bag, "--left-topic", LEFT,
-                             "--right-topic", "/rig/status", "-o", tmp_path / "rig")
-    assert status == 1 and "--right-topic: topic '/rig/status'" in err and "holds std_msgs/String, expected sensor_msgs/Image" in err
+    status, _, err = run_cli(
+        capsys,
+        "stereo-calibrate",
+        *BOARD,
+        "--bag",
+        rig_bag,
+        "--left-topic",
+        LEFT,
+        "--right-topic",
+        "/rig/status",
+        "-o",
+        tmp_path / "rig",
+    )
+    assert (
+        status == 1
+        and "--right-topic: topic '/rig/status'" in err
+        and "holds std_msgs/String, expected sensor_msgs/Image" in err
+    )
     status, _, err = run_cli(capsys, "calibrate", *BOARD, "--bag", rig_bag, "-o", tmp_path / "c.yaml")
     assert status == 2 and "--topic" in err
-    status, _, err = run_cli(capsys, "calibrate", *BOARD, "--bag", tmp_path / "none.bag", "--topic", LEFT,
-                             "-o", tmp_path / "c.yaml")
+    status, _, err = run_cli(
+        capsys, "calibrate", *BOARD, "--bag", tmp_path / "none.bag", "--topic", LEFT, "-o", tmp_path / "c.yaml"
+    )
     assert status == 1 and "none.bag: no such file" in err
     assert not (tmp_path / "c.yaml").exists()
 
 
-def test_no_pair_within_the_skew_is_a_clear_error(rig_bag: Path, tmp_path: Path,
-                                                  capsys: pytest.CaptureFixture[str]) -> None:
-    status, out, err = run_cli(capsys, "stereo-calibrate", *BOARD, "--bag", rig_bag, "--left-topic", LEFT,
-                               "--right-topic", RIGHT, "--max-skew", "0.002", "-o", tmp_path / "rig")
+def test_no_pair_within_the_skew_is_a_clear_error(
+    rig_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, out, err = run_cli(
+        capsys,
+        "stereo-calibrate",
+        *BOARD,
+        "--bag",
+        rig_bag,
+        "--left-topic",
+        LEFT,
+        "--right-topic",
+        RIGHT,
+        "--max-skew",
+        "0.002",
+        "-o",
+        tmp_path / "rig",
+    )
     assert status == 1 and len(err.splitlines()) == 1
     assert "--max-skew: no frame of /rig/left/image_raw (12) has one of /rig/right/image_raw (12) within 2 ms" in err
     assert "the closest are 3.000 ms apart" in err

@@ -1,5 +1,6 @@
 """stereorig-ros-camera and `stereorig record --bag` on recordings written here from OpenCV's chessboard images
 (one camera, and a left/right rig) and on the OpenNI2 virtual camera: pixels, stamps, camera_info, frame ids."""
+
 from __future__ import annotations
 
 import subprocess
@@ -21,7 +22,7 @@ from .ros_rig import Collector
 
 HERE = Path(__file__).resolve().parent
 FRAMES = 8
-T0 = 2.5          # s: the recording's device clock at its first frame
+T0 = 2.5  # s: the recording's device clock at its first frame
 PERIOD = 1 / 30.0
 NODE = [sys.executable, "-m", "stereorig.ros.camera_node"]
 Launch = Callable[[list[str], str], "subprocess.Popen[bytes]"]
@@ -100,8 +101,18 @@ def test_one_camera_recording(ros_node: None, launch: Launch, mono: tuple[Path, 
     recording, calibration, sets = mono
     collector = Collector()
     subs = [collector.subscribe("/mono/image_raw", Image), collector.subscribe("/mono/camera_info", CameraInfo)]
-    node = launch([*NODE, f"playback://{recording}", "--calibration", str(calibration), "--frame-id", "cam",
-                   "--wait-subscribers"], "mono")
+    node = launch(
+        [
+            *NODE,
+            f"playback://{recording}",
+            "--calibration",
+            str(calibration),
+            "--frame-id",
+            "cam",
+            "--wait-subscribers",
+        ],
+        "mono",
+    )
     wait_count(collector, ["/mono/image_raw", "/mono/camera_info"], FRAMES, node)
     assert node.wait(timeout=RECEIVE_TIMEOUT) == 0  # the end of the recording ends the node
     images, infos = by_stamp(collector, "/mono/image_raw"), by_stamp(collector, "/mono/camera_info")
@@ -117,8 +128,9 @@ def test_one_camera_recording(ros_node: None, launch: Launch, mono: tuple[Path, 
         sub.unregister()
 
 
-def test_rig_recording_pairs_share_the_left_stamp(ros_node: None, launch: Launch,
-                                                   rig: tuple[Path, Path, list[Any]]) -> None:
+def test_rig_recording_pairs_share_the_left_stamp(
+    ros_node: None, launch: Launch, rig: tuple[Path, Path, list[Any]]
+) -> None:
     recording, calibration, sets = rig
     topics = [f"/rig/{side}/{leaf}" for side in ("left", "right") for leaf in ("image_raw", "camera_info")]
     collector = Collector()
@@ -149,8 +161,18 @@ def test_virtual_camera_depth_colour_ir(ros_node: None, launch: Launch, tmp_path
     topics = [f"/vcam/{s}/{leaf}" for s in ("depth", "rgb", "ir") for leaf in ("image_raw", "camera_info")]
     collector = Collector()
     subs = [collector.subscribe(t, Image if t.endswith("image_raw") else CameraInfo) for t in topics]
-    node = launch(["env", f"LD_LIBRARY_PATH={library_path}", *NODE, stereorig.virtual_camera.URI,
-                   "--streams", "depth,color,ir", "--wait-subscribers"], "vcam")
+    node = launch(
+        [
+            "env",
+            f"LD_LIBRARY_PATH={library_path}",
+            *NODE,
+            stereorig.virtual_camera.URI,
+            "--streams",
+            "depth,color,ir",
+            "--wait-subscribers",
+        ],
+        "vcam",
+    )
     wait_count_at_least = 10  # a live camera: it streams on, so the first ten of each topic are compared
     deadline = time.monotonic() + RECEIVE_TIMEOUT
     while any(len(collector.messages[t]) < wait_count_at_least for t in topics):
@@ -167,8 +189,11 @@ def test_virtual_camera_depth_colour_ir(ros_node: None, launch: Launch, tmp_path
     for msg in depth:
         assert msg.encoding == "16UC1" and msg.header.frame_id == "camera_depth_optical_frame"
         pixels = image_to_numpy(msg)
-        found = [k for k in range(300) if np.array_equal(vcam_scene.depth_1mm(msg.width, msg.height, k, 40),
-                                                         pixels[::40, ::40])]
+        found = [
+            k
+            for k in range(300)
+            if np.array_equal(vcam_scene.depth_1mm(msg.width, msg.height, k, 40), pixels[::40, ::40])
+        ]
         assert found, "a depth image that is no frame of the scene"
         np.testing.assert_array_equal(pixels, vcam_scene.depth_1mm(msg.width, msg.height, found[0]))
         ks.append(found[0])
@@ -192,8 +217,9 @@ def test_virtual_camera_depth_colour_ir(ros_node: None, launch: Launch, tmp_path
 
 
 def run_cli(*args: object) -> "subprocess.CompletedProcess[str]":
-    return subprocess.run([sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "stereorig", *map(str, args)], capture_output=True, text=True, timeout=120
+    )
 
 
 def test_record_bag(mono: tuple[Path, Path, list[Any]], tmp_path: Path) -> None:
@@ -221,16 +247,23 @@ def test_bad_input(ros_env: dict[str, str], mono: tuple[Path, Path, list[Any]], 
     small = stereorig.load_camera(calibration)
     K = small.K * np.array([[0.5], [0.5], [1.0]])
     stereorig.save_camera(stereorig.CameraModel(K, small.dist, size=(320, 240)), tmp_path / "small.yaml", "ros")
-    bad = subprocess.run([*NODE, f"playback://{recording}", "--calibration", str(tmp_path / "small.yaml")],
-                         env=ros_env, capture_output=True, text=True, timeout=60)
+    bad = subprocess.run(
+        [*NODE, f"playback://{recording}", "--calibration", str(tmp_path / "small.yaml")],
+        env=ros_env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert bad.returncode == 1 and "calibration" in bad.stderr and "320x240" in bad.stderr, bad.stderr
-    missing = subprocess.run([*NODE, f"playback://{tmp_path / 'nothing'}"], env=ros_env, capture_output=True,
-                             text=True, timeout=60)
+    missing = subprocess.run(
+        [*NODE, f"playback://{tmp_path / 'nothing'}"], env=ros_env, capture_output=True, text=True, timeout=60
+    )
     assert missing.returncode == 1 and "no such recording" in missing.stderr, missing.stderr
     rec = run_cli("record", "nosuch://0", "--bag", tmp_path / "x.bag")
     assert rec.returncode == 1 and "nosuch" in rec.stderr and not (tmp_path / "x.bag").exists(), rec.stderr
-    rec = run_cli("record", f"playback://{recording}", "--bag", tmp_path / "y.bag", "--calibration",
-                  tmp_path / "small.yaml")
+    rec = run_cli(
+        "record", f"playback://{recording}", "--bag", tmp_path / "y.bag", "--calibration", tmp_path / "small.yaml"
+    )
     assert rec.returncode == 1 and "320x240" in rec.stderr, rec.stderr
     neither = run_cli("record", f"playback://{recording}")
     assert neither.returncode == 2 and "--bag" in neither.stderr

@@ -1,4 +1,5 @@
 """stereorig.ros.conversions against hand-made bytes, the calibration file's numbers and genpy's wire format."""
+
 from __future__ import annotations
 
 import io
@@ -16,8 +17,13 @@ import pytest
 from sensor_msgs.msg import Image  # on the path from conftest
 
 import stereorig
-from stereorig.ros import (ENCODINGS, camera_info_to_camera_model, camera_model_to_camera_info, image_to_numpy,
-                           numpy_to_image)
+from stereorig.ros import (
+    ENCODINGS,
+    camera_info_to_camera_model,
+    camera_model_to_camera_info,
+    image_to_numpy,
+    numpy_to_image,
+)
 
 K = np.array([[532.8, 0, 342.5], [0, 532.9, 233.9], [0, 0, 1.0]])
 
@@ -113,9 +119,14 @@ def test_camera_info_matches_the_calibration_file(opencv_data: Path) -> None:
     assert info.header.frame_id == "left"
 
 
-@pytest.mark.parametrize("model, ros_name, count", [("plumb_bob", "plumb_bob", 5),
-                                                     ("rational_polynomial", "rational_polynomial", 8),
-                                                     ("equidistant", "equidistant", 4)])
+@pytest.mark.parametrize(
+    "model, ros_name, count",
+    [
+        ("plumb_bob", "plumb_bob", 5),
+        ("rational_polynomial", "rational_polynomial", 8),
+        ("equidistant", "equidistant", 4),
+    ],
+)
 def test_camera_round_trip_every_model(model: str, ros_name: str, count: int) -> None:
     dist = [0.01 * (i + 1) * (-1) ** i for i in range(count)]
     R = stereorig.rotation_y(0.02)
@@ -147,8 +158,11 @@ def test_rectified_right_camera_projection_carries_the_baseline() -> None:
 def test_camera_info_errors_are_typed_and_named() -> None:
     good = camera_model_to_camera_info(stereorig.CameraModel(K, [0.1, 0, 0, 0, 0], size=(640, 480)))
     cases: list[tuple[dict[str, Any], str]] = [
-        ({"D": [0.1, 0, 0, 0]}, "msg.D.*5"), ({"distortion_model": "kannala"}, "msg.distortion_model"),
-        ({"binning_x": 2}, "msg.binning_x"), ({"K": [1.0] * 8}, "msg.K"), ({"width": 0}, "msg.width"),
+        ({"D": [0.1, 0, 0, 0]}, "msg.D.*5"),
+        ({"distortion_model": "kannala"}, "msg.distortion_model"),
+        ({"binning_x": 2}, "msg.binning_x"),
+        ({"K": [1.0] * 8}, "msg.K"),
+        ({"width": 0}, "msg.width"),
     ]
     for change, pattern in cases:
         msg = wire_round_trip(good)
@@ -170,7 +184,9 @@ def test_camera_info_errors_are_typed_and_named() -> None:
 
 def test_import_stereorig_does_not_import_ros() -> None:
     # The child sees ROS (rospy importable, checked), yet stereorig alone must not pull it in.
-    code = ("import sys; sys.path.append('/usr/lib/python3/dist-packages'); import stereorig; "
-            "print('rospy' in sys.modules, 'stereorig.ros' in sys.modules); import rospy")
+    code = (
+        "import sys; sys.path.append('/usr/lib/python3/dist-packages'); import stereorig; "
+        "print('rospy' in sys.modules, 'stereorig.ros' in sys.modules); import rospy"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
     assert out.stdout.split() == ["False", "False"]

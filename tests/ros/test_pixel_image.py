@@ -1,4 +1,5 @@
 """stereorig.ros.undistort_node.PixelImage: the same bytes on the wire as genpy's Image, for every encoding."""
+
 from __future__ import annotations
 
 import io

@@ -4,6 +4,7 @@ The pairs are rectified already, so their camera_info is invented and consistent
 principal point at the image centre, no distortion, R = I, baseline B = 0.16 m (right P[0, 3] = -f B).
 stereo_image_proc (block matching, window 15) is set to our disparity range (0..63) before it starts.
 """
+
 from __future__ import annotations
 
 import sys
@@ -40,8 +41,10 @@ def cameras(width: int, height: int) -> tuple[stereorig.CameraModel, stereorig.C
     P_left = np.hstack([K, np.zeros((3, 1))])
     P_right = P_left.copy()
     P_right[0, 3] = -f * BASELINE
-    return (stereorig.CameraModel(K, size=(width, height), model="pinhole", P=P_left),
-            stereorig.CameraModel(K, size=(width, height), model="pinhole", P=P_right))
+    return (
+        stereorig.CameraModel(K, size=(width, height), model="pinhole", P=P_left),
+        stereorig.CameraModel(K, size=(width, height), model="pinhole", P=P_right),
+    )
 
 
 def decode(msg: Image) -> npt.NDArray[Any]:
@@ -78,33 +81,58 @@ ENCODE = {"rgb8": lambda rgb: rgb, "mono16": mono16_of, "bayer_rggb8": bayer_rgg
 class Rig:
     def __init__(self) -> None:
         self.collector = Collector()
-        self.topics = {"theirs": f"{THEIRS}/disparity", "ours": f"{OURS}/disparity",
-                       "nofill": f"{NO_FILL}/disparity", "approx": f"{APPROX}/disparity", "points": f"{OURS}/points2",
-                       "nofill_points": f"{NO_FILL}/points2", "left_rect": f"{OURS}/left/image_rect",
-                       "right_rect": f"{OURS}/right/image_rect", "their_left_rect": f"{THEIRS}/left/image_rect"}
-        types = {"points": PointCloud2, "nofill_points": PointCloud2, "left_rect": Image, "right_rect": Image,
-                 "their_left_rect": Image}
+        self.topics = {
+            "theirs": f"{THEIRS}/disparity",
+            "ours": f"{OURS}/disparity",
+            "nofill": f"{NO_FILL}/disparity",
+            "approx": f"{APPROX}/disparity",
+            "points": f"{OURS}/points2",
+            "nofill_points": f"{NO_FILL}/points2",
+            "left_rect": f"{OURS}/left/image_rect",
+            "right_rect": f"{OURS}/right/image_rect",
+            "their_left_rect": f"{THEIRS}/left/image_rect",
+        }
+        types = {
+            "points": PointCloud2,
+            "nofill_points": PointCloud2,
+            "left_rect": Image,
+            "right_rect": Image,
+            "their_left_rect": Image,
+        }
         self.subscribers = [self.collector.subscribe(t, types.get(k, DisparityImage)) for k, t in self.topics.items()]
-        self.publishers = {f"{side}/{kind}": rospy.Publisher(f"{THEIRS}/{side}/{kind}", msg_type, queue_size=10)
-                           for side in ("left", "right") for kind, msg_type in (("image_raw", Image),
-                                                                                ("camera_info", CameraInfo))}
+        self.publishers = {
+            f"{side}/{kind}": rospy.Publisher(f"{THEIRS}/{side}/{kind}", msg_type, queue_size=10)
+            for side in ("left", "right")
+            for kind, msg_type in (("image_raw", Image), ("camera_info", CameraInfo))
+        }
         self.next_stamp = 2000
 
-    def send(self, left: npt.NDArray[Any], right: npt.NDArray[Any], timeout: float = RECEIVE_TIMEOUT,
-             right_delay_ns: int = 0, keys: Optional[list[str]] = None, encoding: str = "rgb8") -> Any:
+    def send(
+        self,
+        left: npt.NDArray[Any],
+        right: npt.NDArray[Any],
+        timeout: float = RECEIVE_TIMEOUT,
+        right_delay_ns: int = 0,
+        keys: Optional[list[str]] = None,
+        encoding: str = "rgb8",
+    ) -> Any:
         """Publishes an RGB pair (as ``encoding``, see ENCODE; the right one stamped ``right_delay_ns`` later)
         and waits for the outputs of the left stamp on every topic (or those of ``keys``)."""
         self.next_stamp += 1
         stamp = rospy.Time(self.next_stamp, 250000000)
         left_camera, right_camera = cameras(left.shape[1], left.shape[0])
-        for side, image, camera, delay in (("left", left, left_camera, 0), ("right", right, right_camera,
-                                                                            right_delay_ns)):
+        for side, image, camera, delay in (
+            ("left", left, left_camera, 0),
+            ("right", right, right_camera, right_delay_ns),
+        ):
             # One frame for both: image_geometry (stereo_image_proc) asserts the two infos share it.
-            info = camera_model_to_camera_info(camera, frame_id="stereo_left_optical",
-                                               stamp=stamp + rospy.Duration(0, delay))
+            info = camera_model_to_camera_info(
+                camera, frame_id="stereo_left_optical", stamp=stamp + rospy.Duration(0, delay)
+            )
             self.publishers[f"{side}/camera_info"].publish(info)
-            self.publishers[f"{side}/image_raw"].publish(numpy_to_image(ENCODE[encoding](image), encoding,
-                                                                        header=info.header))
+            self.publishers[f"{side}/image_raw"].publish(
+                numpy_to_image(ENCODE[encoding](image), encoding, header=info.header)
+            )
         self.collector.wait([stamp], timeout, None if keys is None else [self.topics[k] for k in keys])
         return stamp
 
@@ -120,12 +148,15 @@ def rig(ros_node: None, launch: Callable[[list[str], str], Any]) -> Rig:
     rospy.set_param(f"{THEIRS}/stereo_image_proc/min_disparity", 0)
     rospy.set_param(f"{NO_FILL}/stereorig_stereo/fill", False)
     rospy.set_param(f"{APPROX}/stereorig_stereo/approximate_sync", True)
-    remaps = [f"{side}/{kind}:={THEIRS}/{side}/{kind}" for side in ("left", "right")
-              for kind in ("image_raw", "camera_info")]
-    processes = [launch([STEREO_IMAGE_PROC], THEIRS.strip("/")),
-                 launch([sys.executable, "-m", "stereorig.ros.stereo_node", *remaps], OURS.strip("/")),
-                 launch([sys.executable, "-m", "stereorig.ros.stereo_node", *remaps], NO_FILL.strip("/")),
-                 launch([sys.executable, "-m", "stereorig.ros.stereo_node", *remaps], APPROX.strip("/"))]
+    remaps = [
+        f"{side}/{kind}:={THEIRS}/{side}/{kind}" for side in ("left", "right") for kind in ("image_raw", "camera_info")
+    ]
+    processes = [
+        launch([STEREO_IMAGE_PROC], THEIRS.strip("/")),
+        launch([sys.executable, "-m", "stereorig.ros.stereo_node", *remaps], OURS.strip("/")),
+        launch([sys.executable, "-m", "stereorig.ros.stereo_node", *remaps], NO_FILL.strip("/")),
+        launch([sys.executable, "-m", "stereorig.ros.stereo_node", *remaps], APPROX.strip("/")),
+    ]
     rig = Rig()
     for publisher in rig.publishers.values():
         wait_for_connections(publisher, 4)  # stereo_image_proc and our three nodes
@@ -159,8 +190,10 @@ def test_denser_and_more_accurate_than_stereo_image_proc(rig: Rig, scene: str) -
     assert ours.header.stamp == stamp and ours.header.frame_id == "stereo_left_optical"
     bad_ours, dense_ours = bad_and_density(ours, truth)
     bad_theirs, dense_theirs = bad_and_density(theirs, truth)
-    print(f"\n{scene}: stereorig SGM bad-2.0 {bad_ours:.3f} density {dense_ours:.3f}; "
-          f"stereo_image_proc BM bad-2.0 {bad_theirs:.3f} density {dense_theirs:.3f}")
+    print(
+        f"\n{scene}: stereorig SGM bad-2.0 {bad_ours:.3f} density {dense_ours:.3f}; "
+        f"stereo_image_proc BM bad-2.0 {bad_theirs:.3f} density {dense_theirs:.3f}"
+    )
     assert dense_ours > dense_theirs and bad_ours < bad_theirs
     assert bad_ours < 0.2  # and good in absolute terms, not merely better than BM
 
@@ -188,13 +221,21 @@ def test_disparity_message_follows_stereo_image_proc(rig: Rig) -> None:
     window = rig.get("nofill", stamp).valid_window
     rows, cols = np.flatnonzero((~invalid).any(axis=1)), np.flatnonzero((~invalid).any(axis=0))
     assert (window.x_offset, window.y_offset, window.width, window.height) == (
-        cols[0], rows[0], cols[-1] - cols[0] + 1, rows[-1] - rows[0] + 1)
+        cols[0],
+        rows[0],
+        cols[-1] - cols[0] + 1,
+        rows[-1] - rows[0] + 1,
+    )
 
 
 def cloud(msg: PointCloud2) -> npt.NDArray[np.float32]:
     """(H, W, 4) x y z rgb of an organized cloud, read by hand."""
     assert [(f.name, f.offset, f.datatype, f.count) for f in msg.fields] == [
-        ("x", 0, 7, 1), ("y", 4, 7, 1), ("z", 8, 7, 1), ("rgb", 12, 7, 1)]
+        ("x", 0, 7, 1),
+        ("y", 4, 7, 1),
+        ("z", 8, 7, 1),
+        ("rgb", 12, 7, 1),
+    ]
     assert msg.point_step == 16 and msg.row_step == 16 * msg.width and not msg.is_dense
     return np.frombuffer(msg.data, np.float32).reshape(msg.height, msg.width, 4)
 
@@ -237,9 +278,9 @@ def test_rectified_images_are_the_grey_inputs(rig: Rig) -> None:
     # from ours (OpenCV's fixed-point weights) by one level where the two round a tie differently (0.2 %).
     diff = np.abs(decode(ours_left).astype(int) - decode(rig.get("their_left_rect", stamp)))
     assert diff.max() <= 1 and diff.mean() < 0.005
-    grey = (left.astype(np.float64) @ [0.299, 0.587, 0.114])
+    grey = left.astype(np.float64) @ [0.299, 0.587, 0.114]
     assert np.abs(decode(ours_left) - grey).max() <= 1.0
-    grey_right = (right.astype(np.float64) @ [0.299, 0.587, 0.114])
+    grey_right = right.astype(np.float64) @ [0.299, 0.587, 0.114]
     assert np.abs(decode(ours_right) - grey_right).max() <= 1.0
 
 
@@ -283,8 +324,10 @@ def test_bayer_frames_are_demosaiced_for_matching_and_colour(rig: Rig) -> None:
     bad, density = bad_and_density(rig.get("ours", bayer), truth)
     bad_rgb, density_rgb = bad_and_density(rig.get("ours", eight), truth)
     bad_theirs, _ = bad_and_density(rig.get("theirs", bayer), truth)
-    print(f"\nteddy bayer_rggb8: bad-2.0 {bad:.3f} density {density:.3f}; rgb8 {bad_rgb:.3f} {density_rgb:.3f}; "
-          f"stereo_image_proc on the Bayer frames {bad_theirs:.3f}")
+    print(
+        f"\nteddy bayer_rggb8: bad-2.0 {bad:.3f} density {density:.3f}; rgb8 {bad_rgb:.3f} {density_rgb:.3f}; "
+        f"stereo_image_proc on the Bayer frames {bad_theirs:.3f}"
+    )
     # A mosaic of this small (450 px) picture loses detail (3 points of bad-2.0 here): close to the full-colour
     # frames, still good outright and better than stereo_image_proc on the same Bayer frames.
     assert bad < bad_rgb + 0.05 and density > density_rgb - 0.02 and bad < 0.15 and bad < bad_theirs

@@ -1,4 +1,5 @@
 """stereorig.ros.sync.ExactTimeSynchronizer against message_filters.TimeSynchronizer on the same message orders."""
+
 from __future__ import annotations
 
 import random
@@ -77,8 +78,10 @@ def test_callbacks_run_one_at_a_time() -> None:
             running[0] -= 1
 
     sync = ExactTimeSynchronizer(2, 50, callback)
-    threads = [threading.Thread(target=lambda i=i: [sync.add(i, message(i, rospy.Time(s))) for s in range(200)])
-               for i in (0, 1)]
+    threads = [
+        threading.Thread(target=lambda i=i: [sync.add(i, message(i, rospy.Time(s))) for s in range(200)])
+        for i in (0, 1)
+    ]
     for thread in threads:
         thread.start()
     for thread in threads:

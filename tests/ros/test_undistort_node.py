@@ -1,4 +1,5 @@
 """stereorig-ros-undistort against Debian's image_proc, both fed the same real chessboard frames."""
+
 from __future__ import annotations
 
 import sys
@@ -29,8 +30,11 @@ def decode(msg: Image) -> npt.NDArray[Any]:
     channels = 3 if msg.encoding in ("rgb8", "bgr8") else 1
     rows = np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.step)
     pixels = rows[:, : msg.width * channels * np.dtype(dtype).itemsize].copy().view(dtype)
-    return pixels.reshape(msg.height, msg.width, channels).squeeze(axis=2) if channels == 1 else pixels.reshape(
-        msg.height, msg.width, 3)
+    return (
+        pixels.reshape(msg.height, msg.width, channels).squeeze(axis=2)
+        if channels == 1
+        else pixels.reshape(msg.height, msg.width, 3)
+    )
 
 
 class Rig:
@@ -47,8 +51,14 @@ class Rig:
         self.info_pub = rospy.Publisher(f"{THEIRS}/camera_info", CameraInfo, queue_size=20)
         self.next_stamp = 1000
 
-    def send(self, images: list[npt.NDArray[Any]], encoding: str, camera: stereorig.CameraModel,
-             timeout: float = RECEIVE_TIMEOUT, topics: Optional[list[str]] = None) -> list[Any]:
+    def send(
+        self,
+        images: list[npt.NDArray[Any]],
+        encoding: str,
+        camera: stereorig.CameraModel,
+        timeout: float = RECEIVE_TIMEOUT,
+        topics: Optional[list[str]] = None,
+    ) -> list[Any]:
         stamps = []
         for image in images:
             self.next_stamp += 1
@@ -71,8 +81,16 @@ class Rig:
 
 @pytest.fixture(scope="module")
 def rig(ros_node: None, launch: Callable[[list[str], str], Any], camera: stereorig.CameraModel) -> Rig:
-    ours = launch([sys.executable, "-m", "stereorig.ros.undistort_node", f"image_raw:={THEIRS}/image_raw",
-                   f"camera_info:={THEIRS}/camera_info"], OURS.strip("/"))
+    ours = launch(
+        [
+            sys.executable,
+            "-m",
+            "stereorig.ros.undistort_node",
+            f"image_raw:={THEIRS}/image_raw",
+            f"camera_info:={THEIRS}/camera_info",
+        ],
+        OURS.strip("/"),
+    )
     theirs = launch([IMAGE_PROC], THEIRS.strip("/"))
     rig = Rig()
     wait_for_connections(rig.image_pub, 2)  # our node and image_proc (one connection per process)
@@ -119,14 +137,17 @@ def assert_close(ours: npt.NDArray[Any], theirs: npt.NDArray[Any], level: int = 
         gradient[tuple(hi)] = np.maximum(gradient[tuple(hi)], step)
     off = diff > level
     assert np.count_nonzero(off) <= diff.size // 10000, (
-        f"{np.count_nonzero(off)} of {diff.size} values differ by more than {level} (max {diff.max()})")
+        f"{np.count_nonzero(off)} of {diff.size} values differ by more than {level} (max {diff.max()})"
+    )
     excess = diff[off] - level
     assert np.all(excess <= 2 * gradient[inner][off] / 32 + level), (
-        f"differences {diff[off]} not explained by a 1/32 px step on gradients {gradient[inner][off]}")
+        f"differences {diff[off]} not explained by a 1/32 px step on gradients {gradient[inner][off]}"
+    )
 
 
-def test_mono8_matches_image_proc(rig: Rig, chessboards: list[npt.NDArray[np.uint8]],
-                                  camera: stereorig.CameraModel) -> None:
+def test_mono8_matches_image_proc(
+    rig: Rig, chessboards: list[npt.NDArray[np.uint8]], camera: stereorig.CameraModel
+) -> None:
     stamps = rig.send(chessboards, "mono8", camera)
     for stamp, raw in zip(stamps, chessboards):
         rect = rig.ours("image_rect", stamp)
@@ -138,8 +159,9 @@ def test_mono8_matches_image_proc(rig: Rig, chessboards: list[npt.NDArray[np.uin
 
 
 @pytest.mark.parametrize("encoding", ["bgr8", "rgb8"])
-def test_colour_matches_image_proc(rig: Rig, chessboards: list[npt.NDArray[np.uint8]],
-                                   camera: stereorig.CameraModel, encoding: str) -> None:
+def test_colour_matches_image_proc(
+    rig: Rig, chessboards: list[npt.NDArray[np.uint8]], camera: stereorig.CameraModel, encoding: str
+) -> None:
     # Three different boards as the three channels: a swapped channel or grey weight shows.
     colour = np.stack([chessboards[0], chessboards[1], chessboards[2]], axis=2)
     stamps = rig.send([colour, colour[::-1].copy()], encoding, camera)
@@ -152,8 +174,9 @@ def test_colour_matches_image_proc(rig: Rig, chessboards: list[npt.NDArray[np.ui
         assert_close(decode(gray), decode(rig.theirs("image_rect", stamp)))
 
 
-def test_mono16_matches_image_proc(rig: Rig, chessboards: list[npt.NDArray[np.uint8]],
-                                   camera: stereorig.CameraModel) -> None:
+def test_mono16_matches_image_proc(
+    rig: Rig, chessboards: list[npt.NDArray[np.uint8]], camera: stereorig.CameraModel
+) -> None:
     deep = chessboards[0].astype(np.uint16) * 257
     (stamp,) = rig.send([deep], "mono16", camera)
     for ours, theirs in (("image_rect", "image_rect_color"), ("image_rect_gray", "image_rect")):
@@ -163,8 +186,9 @@ def test_mono16_matches_image_proc(rig: Rig, chessboards: list[npt.NDArray[np.ui
         assert_close(decode(msg), decode(rig.theirs(theirs, stamp)), level=257)
 
 
-def test_new_camera_info_rebuilds_maps(rig: Rig, chessboards: list[npt.NDArray[np.uint8]],
-                                       camera: stereorig.CameraModel) -> None:
+def test_new_camera_info_rebuilds_maps(
+    rig: Rig, chessboards: list[npt.NDArray[np.uint8]], camera: stereorig.CameraModel
+) -> None:
     K = camera.K
     wider = K.copy()
     wider[0, 0] *= 0.8
@@ -180,8 +204,9 @@ def test_new_camera_info_rebuilds_maps(rig: Rig, chessboards: list[npt.NDArray[n
     assert list(info.D) == [0.0] * 5 and np.allclose(np.reshape(info.R, (3, 3)), np.eye(3))
 
 
-def test_unsupported_frame_is_dropped_and_the_node_goes_on(rig: Rig, chessboards: list[npt.NDArray[np.uint8]],
-                                                         camera: stereorig.CameraModel) -> None:
+def test_unsupported_frame_is_dropped_and_the_node_goes_on(
+    rig: Rig, chessboards: list[npt.NDArray[np.uint8]], camera: stereorig.CameraModel
+) -> None:
     # A YUYV (yuv422) frame: not an encoding the node rectifies, so it must drop it, not die.
     rig.next_stamp += 1
     bad = rospy.Time(rig.next_stamp, 0)
@@ -197,8 +222,9 @@ def test_unsupported_frame_is_dropped_and_the_node_goes_on(rig: Rig, chessboards
     assert_close(decode(rig.ours("image_rect", mono)), decode(rig.theirs("image_rect_color", mono)))
 
 
-def test_bayer_is_demosaiced_as_image_proc_does(rig: Rig, chessboards: list[npt.NDArray[np.uint8]],
-                                                camera: stereorig.CameraModel) -> None:
+def test_bayer_is_demosaiced_as_image_proc_does(
+    rig: Rig, chessboards: list[npt.NDArray[np.uint8]], camera: stereorig.CameraModel
+) -> None:
     # An RGGB mosaic of three different boards as the R, G and B sites: a wrong pattern or channel order shows.
     mosaic = chessboards[1].copy()
     mosaic[0::2, 0::2] = chessboards[0][0::2, 0::2]

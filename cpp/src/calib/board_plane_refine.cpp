@@ -12,9 +12,12 @@ namespace {
 
 cv::Mat GreyFloat(const cv::Mat& image) {
   cv::Mat grey;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_RGB2GRAY);
-  else if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_RGBA2GRAY);
-  else grey = image;
+  if (image.channels() == 3)
+    cv::cvtColor(image, grey, cv::COLOR_RGB2GRAY);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, grey, cv::COLOR_RGBA2GRAY);
+  else
+    grey = image;
   cv::Mat out;
   grey.convertTo(out, CV_32F, image.depth() == CV_16U ? 255.0 / 65535.0 : 1.0);
   return out;

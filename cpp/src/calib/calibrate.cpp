@@ -35,8 +35,8 @@ void CheckInputs(const Points3& object_points, const Points2& image_points, int 
   for (std::size_t v = 0; v < object_points.size(); ++v) {
     const std::string view = "view " + std::to_string(v);
     Require(object_points[v].size() == image_points[v].size(), "image_points",
-            "as many points as object_points in " + view + " (" + std::to_string(object_points[v].size()) +
-                "), got " + std::to_string(image_points[v].size()));
+            "as many points as object_points in " + view + " (" + std::to_string(object_points[v].size()) + "), got " +
+                std::to_string(image_points[v].size()));
     if (object_points[v].size() < 4)
       throw CalibrationError(view + " has " + std::to_string(object_points[v].size()) +
                              " points: a board view needs at least 4 (drop it or detect more corners)");
@@ -197,8 +197,9 @@ class Solver {
     for (auto& pose : poses_) pose_blocks.push_back(pose.data());
     // Threads only pay off on large problems; small ones are dominated by thread start-up.
     const int hw = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-    const ceres::Solver::Options solver_options = calib_internal::BundleSolverOptions(
-        pose_blocks, {params_}, options_.max_iterations, options_.threads > 0 ? options_.threads : (used > 20000 ? hw : 1));
+    const ceres::Solver::Options solver_options =
+        calib_internal::BundleSolverOptions(pose_blocks, {params_}, options_.max_iterations,
+                                            options_.threads > 0 ? options_.threads : (used > 20000 ? hw : 1));
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, &problem, &summary);
     if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost))
@@ -287,7 +288,8 @@ class Solver {
       sum_sq += view_sq;
       kept += view_n;
       const Eigen::Vector3d w(poses_[v][0], poses_[v][1], poses_[v][2]);
-      result->cam_from_board[v] = Rigid3d(RodriguesToMatrix(w), Eigen::Vector3d(poses_[v][3], poses_[v][4], poses_[v][5]));
+      result->cam_from_board[v] =
+          Rigid3d(RodriguesToMatrix(w), Eigen::Vector3d(poses_[v][3], poses_[v][4], poses_[v][5]));
     }
     result->inliers = inliers_;
     result->rms = std::sqrt(sum_sq / static_cast<double>(kept));
@@ -303,7 +305,8 @@ class Solver {
           "board by 20-45 degrees in several views, cover the image, or fix parameters");
     result->covariance = Eigen::MatrixXd::Zero(kNumParams, kNumParams);
     for (int a = 0; a < nf; ++a)
-      for (int b = 0; b < nf; ++b) result->covariance(F[static_cast<std::size_t>(a)], F[static_cast<std::size_t>(b)]) = cov.camera(a, b);
+      for (int b = 0; b < nf; ++b)
+        result->covariance(F[static_cast<std::size_t>(a)], F[static_cast<std::size_t>(b)]) = cov.camera(a, b);
     if (mask.aspect_ratio > 0) {
       // fx = ratio * fy: its covariance row is the ratio times fy's.
       result->covariance.row(0) = mask.aspect_ratio * result->covariance.row(1);

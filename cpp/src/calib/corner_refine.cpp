@@ -45,8 +45,7 @@ inline bool Inside(const cv::Mat& m, double x, double y, double margin) {
 
 // Gauss-Newton on the point-reflection residuals. Offsets d are integer vectors of one half plane
 // (d and -d give the same residual), weighted by a Gaussian of sigma radius / 2, cut at the radius.
-bool RefineSymmetry(const RefineImage& img, Eigen::Vector2d& p, double radius, const RefineSettings& s,
-                    double* sigma) {
+bool RefineSymmetry(const RefineImage& img, Eigen::Vector2d& p, double radius, const RefineSettings& s, double* sigma) {
   const Eigen::Vector2d start = p;
   for (int it = 0; it < s.max_iterations; ++it) {
     // Near the image edge the window shrinks to what the image holds (partial boards reach the edge).
@@ -183,7 +182,7 @@ std::vector<double> Refine(const RefineImage& image, std::vector<Eigen::Vector2d
     Eigen::Vector2d p = points[k];
     double s = kNaN;
     bool ok = settings.method == RefineMethod::kSymmetry ? RefineSymmetry(image, p, radius[k], settings, &s)
-                                                          : RefineSaddle(image, p, radius[k], settings);
+                                                         : RefineSaddle(image, p, radius[k], settings);
     if (!ok && settings.method == RefineMethod::kSymmetry) {
       // A window that slid away (clutter, a neighbour's edge) often converges when it is smaller.
       p = points[k];

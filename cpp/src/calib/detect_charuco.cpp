@@ -16,9 +16,9 @@ Detection DetectCharuco(const GreyImages& grey, const Target& target, const Dete
   Detection d;
   const cv::Ptr<cv::aruco::Dictionary> dictionary =
       cv::aruco::getPredefinedDictionary(ArucoDictionaryId(target.dictionary));
-  const cv::Ptr<cv::aruco::CharucoBoard> board = cv::aruco::CharucoBoard::create(
-      target.squares_x, target.squares_y, static_cast<float>(target.square), static_cast<float>(target.marker),
-      dictionary);
+  const cv::Ptr<cv::aruco::CharucoBoard> board =
+      cv::aruco::CharucoBoard::create(target.squares_x, target.squares_y, static_cast<float>(target.square),
+                                      static_cast<float>(target.marker), dictionary);
   std::vector<int> marker_ids;
   std::vector<std::vector<cv::Point2f>> marker_corners, rejected;
   const cv::Ptr<cv::aruco::DetectorParameters> parameters = cv::aruco::DetectorParameters::create();

@@ -46,8 +46,9 @@ std::vector<ChessboardCandidate> FindChessboardCandidates(const GreyImages& grey
   // (11 s on 640x480 noise here); findChessboardCornersSB stays near 100 ms either way.
   if (options.use_classic) {
     std::vector<cv::Point2f> corners;
-    if (cv::findChessboardCorners(grey.grey8, pattern, corners,
-                                  cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK))
+    if (cv::findChessboardCorners(
+            grey.grey8, pattern, corners,
+            cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK))
       add("classic", corners);
   }
   return out;
@@ -57,8 +58,8 @@ Detection DetectChessboard(const GreyImages& grey, const Target& target, const D
   Detection best;
   const std::vector<ChessboardCandidate> candidates = FindChessboardCandidates(grey, target, options);
   if (candidates.empty()) {
-    best.message = "no " + std::to_string(target.cols) + "x" + std::to_string(target.rows) +
-                   " chessboard (inner corners) found";
+    best.message =
+        "no " + std::to_string(target.cols) + "x" + std::to_string(target.rows) + " chessboard (inner corners) found";
     return best;
   }
   std::vector<int> ids(static_cast<size_t>(target.cols * target.rows));

@@ -22,8 +22,8 @@ double Intensity(const cv::Mat& grey, const Eigen::Vector2d& p) {
 
 }  // namespace
 
-std::vector<double> LocalSquareSize(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& ids,
-                                    int cols, int rows) {
+std::vector<double> LocalSquareSize(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& ids, int cols,
+                                    int rows) {
   std::map<int, size_t> index;
   for (size_t k = 0; k < ids.size(); ++k) index[ids[k]] = k;
   std::vector<double> size(points.size(), kNaN);

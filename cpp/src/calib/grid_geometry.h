@@ -12,8 +12,8 @@ namespace stereorig::calib_internal {
 // Per corner: the distance (pixels) to the nearest of its 8 grid neighbours that was detected, or to the
 // nearest other corner when none was; NaN for a lone corner. This is the apparent square size that bounds
 // the refinement window (the nearest other corner is the first thing a window must not reach).
-std::vector<double> LocalSquareSize(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& ids,
-                                    int cols, int rows);
+std::vector<double> LocalSquareSize(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& ids, int cols,
+                                    int rows);
 
 // The quality used to choose between detectors: RMS over corners of the distance from each corner to its
 // prediction by a cubic polynomial in the grid indices (c, r), fitted to the other corners within +-2 rows

@@ -27,7 +27,8 @@ Eigen::Matrix3d NormalizingTransform(const std::vector<Eigen::Vector2d>& pts) {
 
 Eigen::Matrix3d FitHomography(const std::vector<Eigen::Vector2d>& plane, const std::vector<Eigen::Vector2d>& pixels) {
   Require(plane.size() == pixels.size(), "pixels", "as many points as the plane points");
-  if (plane.size() < 4) throw CalibrationError("homography: needs at least 4 points, got " + std::to_string(plane.size()));
+  if (plane.size() < 4)
+    throw CalibrationError("homography: needs at least 4 points, got " + std::to_string(plane.size()));
   const Eigen::Matrix3d Ta = NormalizingTransform(plane);
   const Eigen::Matrix3d Tb = NormalizingTransform(pixels);
   const int n = static_cast<int>(plane.size());

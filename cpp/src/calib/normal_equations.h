@@ -21,8 +21,8 @@ struct NormalEquations {
 };
 
 struct Covariances {
-  Eigen::MatrixXd camera;            // F x F
-  std::vector<Matrix6d> poses;       // per view (marginal)
+  Eigen::MatrixXd camera;       // F x F
+  std::vector<Matrix6d> poses;  // per view (marginal)
 };
 
 // (J^T J)^-1 blocks times sigma2. Returns false when S or a C_v is not invertible (an unobservable

@@ -45,12 +45,14 @@ ParameterMask MakeParameterMask(const CalibrateOptions& options, const std::vect
   Require(options.num_radial >= -1 && options.num_radial <= max_radial, "num_radial",
           "-1 (all) or 0.." + std::to_string(max_radial) + " for " + ModelName(options.model));
   const int num_radial = options.num_radial < 0 ? max_radial : options.num_radial;
-  for (int k = num_radial; k < max_radial; ++k) mask.zeroed[static_cast<std::size_t>(radial[static_cast<std::size_t>(k)])] = true;
+  for (int k = num_radial; k < max_radial; ++k)
+    mask.zeroed[static_cast<std::size_t>(radial[static_cast<std::size_t>(k)])] = true;
 
   if (options.zero_tangent_dist) {
     const std::vector<int> tangential = TangentialIndices(options.model);
-    Require(!tangential.empty(), "zero_tangent_dist",
-            std::string("a model with tangential terms (plumb_bob, rational_polynomial), not ") + ModelName(options.model));
+    Require(
+        !tangential.empty(), "zero_tangent_dist",
+        std::string("a model with tangential terms (plumb_bob, rational_polynomial), not ") + ModelName(options.model));
     for (int i : tangential) mask.zeroed[static_cast<std::size_t>(i)] = true;
   }
   for (std::size_t i = 0; i < names.size(); ++i)

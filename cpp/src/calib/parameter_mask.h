@@ -9,9 +9,9 @@
 namespace stereorig::calib_internal {
 
 struct ParameterMask {
-  std::vector<bool> free;       // per parameter of the model
-  std::vector<bool> zeroed;     // held at exactly zero (beyond num_radial, zero_tangent_dist)
-  double aspect_ratio = 0;      // > 0: fx = aspect_ratio * fy
+  std::vector<bool> free;    // per parameter of the model
+  std::vector<bool> zeroed;  // held at exactly zero (beyond num_radial, zero_tangent_dist)
+  double aspect_ratio = 0;   // > 0: fx = aspect_ratio * fy
 
   std::vector<int> FixedIndices() const;
   int NumFree() const;

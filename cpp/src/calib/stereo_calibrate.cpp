@@ -80,8 +80,8 @@ Rigid3d FromPose(const Pose& p) {
 }
 
 // cam_from_board of one view from the camera's undistorted rays (homography on the normalized plane).
-Rigid3d BoardPose(const CameraModel& camera, const std::vector<Eigen::Vector3d>& X, const std::vector<Eigen::Vector2d>& uv,
-                  int pair, const char* side) {
+Rigid3d BoardPose(const CameraModel& camera, const std::vector<Eigen::Vector3d>& X,
+                  const std::vector<Eigen::Vector2d>& uv, int pair, const char* side) {
   std::vector<double> px(2 * uv.size()), norm(2 * uv.size());
   for (std::size_t i = 0; i < uv.size(); ++i) px[2 * i] = uv[i].x(), px[2 * i + 1] = uv[i].y();
   camera.UndistortPoints(px.data(), uv.size(), Eigen::Matrix3d::Identity(), nullptr, norm.data());
@@ -103,7 +103,8 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-void CheckInputs(const Points3& X, const Points2& l, const Points2& r, const CameraModel& left, const CameraModel& right) {
+void CheckInputs(const Points3& X, const Points2& l, const Points2& r, const CameraModel& left,
+                 const CameraModel& right) {
   Require(l.size() == X.size() && r.size() == X.size(), "left_points",
           "one list per pair for object_points, left_points and right_points (got " + std::to_string(X.size()) + ", " +
               std::to_string(l.size()) + ", " + std::to_string(r.size()) + ")");
@@ -197,8 +198,10 @@ StereoCalibrationResult StereoCalibrate(const Points3& object_points, const Poin
   }
   auto hold = [&](std::vector<double>& block, const calib_internal::ParameterMask& mask) {
     const std::vector<int> fixed = mask.FixedIndices();
-    if (options.fix_intrinsics || fixed.size() == block.size()) problem.SetParameterBlockConstant(block.data());
-    else if (!fixed.empty()) problem.SetManifold(block.data(), new ceres::SubsetManifold(static_cast<int>(block.size()), fixed));
+    if (options.fix_intrinsics || fixed.size() == block.size())
+      problem.SetParameterBlockConstant(block.data());
+    else if (!fixed.empty())
+      problem.SetManifold(block.data(), new ceres::SubsetManifold(static_cast<int>(block.size()), fixed));
   };
   hold(pl, mask_l);
   hold(pr, mask_r);
@@ -256,7 +259,8 @@ StereoCalibrationResult StereoCalibrate(const Points3& object_points, const Poin
     std::vector<double> l_px, r_px;
     for (std::size_t j = 0; j < object_points[i].size(); ++j) {
       // Left corner.
-      std::unique_ptr<ceres::CostFunction> cl(LeftCost(ml, object_points[i][j], left_points[i][j], mask_l.aspect_ratio));
+      std::unique_ptr<ceres::CostFunction> cl(
+          LeftCost(ml, object_points[i][j], left_points[i][j], mask_l.aspect_ratio));
       Eigen::Vector2d r;
       Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> Ji(2, nl), Jr(2, nr);
       Eigen::Matrix<double, 2, 6, Eigen::RowMajor> Jp, Jg;
@@ -272,7 +276,8 @@ StereoCalibrationResult StereoCalibrate(const Points3& object_points, const Poin
       sum_l += r.squaredNorm();
       pair_sq += r.squaredNorm();
       // Right corner.
-      std::unique_ptr<ceres::CostFunction> cr(RightCost(mr, object_points[i][j], right_points[i][j], mask_r.aspect_ratio));
+      std::unique_ptr<ceres::CostFunction> cr(
+          RightCost(mr, object_points[i][j], right_points[i][j], mask_r.aspect_ratio));
       {
         const double* blocks[3] = {pr.data(), rig.data(), poses[k].data()};
         double* jac[3] = {Jr.data(), Jg.data(), Jp.data()};

@@ -130,8 +130,8 @@ std::vector<Eigen::Vector3d> Target::ObjectPoints(const std::vector<int>& ids) c
   std::vector<Eigen::Vector3d> points;
   points.reserve(ids.size());
   for (int id : ids) {
-    Require(id >= 0 && id < CornerCount(), "ids", "corner ids in [0, " + std::to_string(CornerCount()) + "), got " +
-                                                    std::to_string(id));
+    Require(id >= 0 && id < CornerCount(), "ids",
+            "corner ids in [0, " + std::to_string(CornerCount()) + "), got " + std::to_string(id));
     points.emplace_back((id % GridCols()) * square, (id / GridCols()) * square, 0.0);
   }
   return points;

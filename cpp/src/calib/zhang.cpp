@@ -129,7 +129,8 @@ Rigid3d PoseFromHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& H) {
   return Rigid3d(Ro, lambda * M.col(2));
 }
 
-std::vector<double> InitialDistortion(ModelId model, const Eigen::Matrix3d& K, const std::vector<Rigid3d>& cam_from_board,
+std::vector<double> InitialDistortion(ModelId model, const Eigen::Matrix3d& K,
+                                      const std::vector<Rigid3d>& cam_from_board,
                                       const std::vector<std::vector<Eigen::Vector3d>>& object_points,
                                       const std::vector<std::vector<Eigen::Vector2d>>& image_points, int num_radial) {
   std::vector<double> dist(static_cast<std::size_t>(NumDistortion(model)), 0.0);

@@ -195,9 +195,8 @@ void CameraModel::set_projection(const Matrix34d& P) {
 }
 
 bool CameraModel::Project(const Eigen::Vector3d& p_cam, Eigen::Vector2d* uv) const {
-  return DispatchModel(model_, [&](auto model) {
-    return ImgFromCam<decltype(model)>(params_.data(), p_cam.data(), uv->data());
-  });
+  return DispatchModel(
+      model_, [&](auto model) { return ImgFromCam<decltype(model)>(params_.data(), p_cam.data(), uv->data()); });
 }
 
 void CameraModel::ProjectMany(const double* points, std::size_t n, double* pixels) const {
@@ -221,9 +220,7 @@ bool CameraModel::ProjectJacobians(const Eigen::Vector3d& p_cam, Eigen::Vector2d
   Dual p[3], params[kMaxParams], out[2];
   for (int i = 0; i < 3; ++i) p[i] = Dual(p_cam[i], kMaxDerivs, i);
   for (int i = 0; i < np; ++i) params[i] = Dual(params_[i], kMaxDerivs, 3 + i);
-  const bool ok = DispatchModel(model_, [&](auto model) {
-    return ImgFromCam<decltype(model)>(params, p, out);
-  });
+  const bool ok = DispatchModel(model_, [&](auto model) { return ImgFromCam<decltype(model)>(params, p, out); });
   if (!ok) return false;
   if (uv) *uv = Eigen::Vector2d(out[0].value(), out[1].value());
   for (int r = 0; r < 2; ++r) {
@@ -240,9 +237,8 @@ bool CameraModel::Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* ray) con
   const double xd = (uv[0] - cx()) / fx();
   const double yd = (uv[1] - cy()) / fy();
   double x, y;
-  const bool ok = DispatchModel(model_, [&](auto model) {
-    return UndistortNormalized<decltype(model)>(params_.data() + 4, xd, yd, &x, &y);
-  });
+  const bool ok = DispatchModel(
+      model_, [&](auto model) { return UndistortNormalized<decltype(model)>(params_.data() + 4, xd, yd, &x, &y); });
   if (!ok) return false;
   *ray = Eigen::Vector3d(x, y, 1.0);
   return true;

@@ -142,8 +142,9 @@ CameraModel LoadCamera(const std::string& path, int index) {
   Calibration calib = LoadCalibration(path);
   const int n = static_cast<int>(calib.cameras.size());
   if (index < 0 || index >= n)
-    Fail(path, "", "no camera " + std::to_string(index) + " (the file holds " + std::to_string(n) +
-                       (n == 1 ? " camera)" : " cameras)"));
+    Fail(path, "",
+         "no camera " + std::to_string(index) + " (the file holds " + std::to_string(n) +
+             (n == 1 ? " camera)" : " cameras)"));
   return calib.cameras[static_cast<std::size_t>(index)];
 }
 

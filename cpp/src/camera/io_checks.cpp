@@ -35,8 +35,9 @@ void CheckRotation(const std::string& path, const std::string& key, const Eigen:
   if (!R.allFinite()) Fail(path, key, "values must be finite");
   const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (!(err <= 1e-3) || !(R.determinant() > 0))
-    Fail(path, key, "not a rotation matrix (R^T R - I up to " + FormatDouble(err) + ", det " +
-                        FormatDouble(R.determinant()) + ")");
+    Fail(
+        path, key,
+        "not a rotation matrix (R^T R - I up to " + FormatDouble(err) + ", det " + FormatDouble(R.determinant()) + ")");
 }
 
 bool AllZeroFrom(const std::vector<double>& d, std::size_t from) {

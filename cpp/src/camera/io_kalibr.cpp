@@ -26,8 +26,7 @@ namespace io_internal {
 namespace {
 
 Rigid3d ReadTransform(const std::string& path, const std::string& key, const YAML::Node& n) {
-  if (!n.IsSequence() || n.size() != 4)
-    Fail(path, key, "expected a 4x4 matrix as a list of 4 rows");
+  if (!n.IsSequence() || n.size() != 4) Fail(path, key, "expected a 4x4 matrix as a list of 4 rows");
   Eigen::Matrix4d T;
   for (int r = 0; r < 4; ++r) {
     const std::string row_key = key + "[" + std::to_string(r) + "]";
@@ -35,8 +34,7 @@ Rigid3d ReadTransform(const std::string& path, const std::string& key, const YAM
     if (row.size() != 4) Fail(path, row_key, "expected 4 values, got " + std::to_string(row.size()));
     for (int c = 0; c < 4; ++c) T(r, c) = row[static_cast<std::size_t>(c)];
   }
-  if (T(3, 0) != 0 || T(3, 1) != 0 || T(3, 2) != 0 || T(3, 3) != 1)
-    Fail(path, key, "last row must be [0, 0, 0, 1]");
+  if (T(3, 0) != 0 || T(3, 1) != 0 || T(3, 2) != 0 || T(3, 3) != 1) Fail(path, key, "last row must be [0, 0, 0, 1]");
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   CheckRotation(path, key, R);
   return Rigid3d(R, T.topRightCorner<3, 1>());
@@ -77,8 +75,7 @@ Calibration LoadKalibr(const std::string& path, const YAML::Node& root) {
     };
     const std::string camera_model = YamlString(path, ck + ".camera_model", field("camera_model"));
     if (camera_model != "pinhole")
-      Fail(path, ck + ".camera_model",
-           "camera model '" + Excerpt(camera_model) + "' is not supported (only pinhole)");
+      Fail(path, ck + ".camera_model", "camera model '" + Excerpt(camera_model) + "' is not supported (only pinhole)");
     const std::vector<double> intr = YamlDoubleList(path, ck + ".intrinsics", field("intrinsics"));
     if (intr.size() != 4)
       Fail(path, ck + ".intrinsics", "expected 4 values [fu, fv, pu, pv], got " + std::to_string(intr.size()));

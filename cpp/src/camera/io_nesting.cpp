@@ -26,18 +26,18 @@ bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 // recursion guard behind it; this one keeps the stack use small whatever the caller's thread.
 void CheckYamlNesting(const std::string& path, const std::string& s) {
   const std::size_t n = s.size();
-  std::vector<int> block;   // indentation columns of the open block levels
-  int flow = 0;             // open [ and {
-  char quote = 0;           // inside a '...' or "..." scalar
-  int block_scalar = -1;    // >= 0: inside a | or > scalar whose header line had this indentation
+  std::vector<int> block;  // indentation columns of the open block levels
+  int flow = 0;            // open [ and {
+  char quote = 0;          // inside a '...' or "..." scalar
+  int block_scalar = -1;   // >= 0: inside a | or > scalar whose header line had this indentation
   int line_indent = 0;
   int line = 1;
   bool line_start = true;
-  bool prev_blank = true;   // the previous character was blank (or the line start)
-  char last_sig = 0;        // last significant character outside quotes; 0 right after a line start
-  char token_first = 0;     // first character of the current / most recent token
+  bool prev_blank = true;  // the previous character was blank (or the line start)
+  char last_sig = 0;       // last significant character outside quotes; 0 right after a line start
+  char token_first = 0;    // first character of the current / most recent token
   int token_len = 0;
-  std::size_t nodes = 0;    // over-estimate of the node count: lines, commas, indicators, openers
+  std::size_t nodes = 0;  // over-estimate of the node count: lines, commas, indicators, openers
   auto count_node = [&] {
     if (++nodes > kMaxYamlNodes)
       Fail(path, "", "more than " + std::to_string(kMaxYamlNodes) + " values; not a calibration file");

@@ -48,11 +48,27 @@ namespace {
 // Top-level keys the loader reads (optionally with the stereo suffix 1 or 2); the others are skipped
 // without building anything.
 bool IsUsedKey(const std::string& key) {
-  static const char* const kBases[] = {"camera_matrix", "Camera_Matrix", "cameraMatrix", "distortion_coefficients",
-                                       "Distortion_Coefficients", "distCoeffs", "dist_coeffs", "image_width",
-                                       "image_Width", "image_height", "image_Height", "camera_name",
-                                       "distortion_model", "rectification_matrix", "projection_matrix", "M", "D",
-                                       "R", "T", "P", "Q"};
+  static const char* const kBases[] = {"camera_matrix",
+                                       "Camera_Matrix",
+                                       "cameraMatrix",
+                                       "distortion_coefficients",
+                                       "Distortion_Coefficients",
+                                       "distCoeffs",
+                                       "dist_coeffs",
+                                       "image_width",
+                                       "image_Width",
+                                       "image_height",
+                                       "image_Height",
+                                       "camera_name",
+                                       "distortion_model",
+                                       "rectification_matrix",
+                                       "projection_matrix",
+                                       "M",
+                                       "D",
+                                       "R",
+                                       "T",
+                                       "P",
+                                       "Q"};
   std::string base = key;
   if (!base.empty() && (base.back() == '1' || base.back() == '2')) {
     for (const char* b : kBases)
@@ -129,10 +145,19 @@ void InterpretDistortion(const std::string& path, const std::string& dkey, const
     }
   }
   switch (n) {
-    case 0: *model = ModelId::kPinhole; dist->clear(); return;
+    case 0:
+      *model = ModelId::kPinhole;
+      dist->clear();
+      return;
     case 4:
-    case 5: *model = ModelId::kPlumbBob; *dist = first(5); return;
-    case 8: *model = ModelId::kRationalPolynomial; *dist = raw; return;
+    case 5:
+      *model = ModelId::kPlumbBob;
+      *dist = first(5);
+      return;
+    case 8:
+      *model = ModelId::kRationalPolynomial;
+      *dist = raw;
+      return;
     case 12:
     case 14:
       no_thin_prism();
@@ -145,8 +170,8 @@ void InterpretDistortion(const std::string& path, const std::string& dkey, const
 
 // One camera: `kkey`/`dkey` name its matrices; index -1 for a single-camera file, else 0 / 1 for the
 // suffixes 1 / 2 of the stereo layout.
-CameraModel ReadCvCamera(const std::string& path, const CvNode& root, const std::string& kkey,
-                         const std::string& dkey, int index) {
+CameraModel ReadCvCamera(const std::string& path, const CvNode& root, const std::string& kkey, const std::string& dkey,
+                         int index) {
   const std::string s = index < 0 ? std::string() : std::to_string(index + 1);
   auto find = [&](std::initializer_list<const char*> bases) -> std::string {
     if (!s.empty())
@@ -361,8 +386,7 @@ std::string WriteOpenCV(const Calibration& calib, const std::string& path, CvTex
       Eigen::Matrix3d tx;
       tx << 0, -T.t.z(), T.t.y(), T.t.z(), 0, -T.t.x(), -T.t.y(), T.t.x(), 0;
       const Eigen::Matrix3d E = tx * T.R;
-      Eigen::Matrix3d F =
-          calib.cameras[1].K().inverse().transpose() * E * calib.cameras[0].K().inverse();
+      Eigen::Matrix3d F = calib.cameras[1].K().inverse().transpose() * E * calib.cameras[0].K().inverse();
       if (std::abs(F(2, 2)) > FLT_EPSILON) F /= F(2, 2);
       fs << "E" << ToCv(E) << "F" << ToCv(F);
     }

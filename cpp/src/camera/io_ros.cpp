@@ -55,8 +55,8 @@ RosMatrix ReadRosMatrix(const std::string& path, const std::string& key, const Y
 void ExpectShape(const std::string& path, const std::string& key, const RosMatrix& m, int rows, int cols) {
   if (m.rows != rows || m.cols != cols)
     Fail(path, key,
-         "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, got " +
-             std::to_string(m.rows) + "x" + std::to_string(m.cols));
+         "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, got " + std::to_string(m.rows) +
+             "x" + std::to_string(m.cols));
 }
 
 template <int R, int C>

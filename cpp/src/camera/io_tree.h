@@ -27,13 +27,13 @@ constexpr std::size_t kMaxTreeNodes = 20000;
 struct CvNode {
   enum Kind { kNone, kScalar, kSeq, kMap };
   Kind kind = kNone;
-  std::string text;        // kScalar: the value, unescaped
-  bool quoted = false;     // kScalar: written as a quoted string
-  std::string tag;         // YAML tag ("...:opencv-matrix", "...:binary") or XML type_id
-  std::size_t count = 0;   // kSeq: elements in the file; only the first kMaxItems are in `items`
-  std::vector<CvNode> items;        // kSeq
-  std::vector<std::string> keys;    // kMap, in file order
-  std::vector<CvNode> values;       // kMap, parallel to keys
+  std::string text;               // kScalar: the value, unescaped
+  bool quoted = false;            // kScalar: written as a quoted string
+  std::string tag;                // YAML tag ("...:opencv-matrix", "...:binary") or XML type_id
+  std::size_t count = 0;          // kSeq: elements in the file; only the first kMaxItems are in `items`
+  std::vector<CvNode> items;      // kSeq
+  std::vector<std::string> keys;  // kMap, in file order
+  std::vector<CvNode> values;     // kMap, parallel to keys
 
   const CvNode* Find(const std::string& key) const {
     for (std::size_t i = 0; i < keys.size(); ++i)

@@ -140,8 +140,8 @@ Eigen::MatrixXd AsShape(const std::string& path, const std::string& key, const C
   const bool ok = (m.rows == rows && m.cols == cols) || (m.flat && m.cols == rows * cols);
   if (!ok)
     Fail(path, key,
-         "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, got " +
-             std::to_string(m.rows) + "x" + std::to_string(m.cols));
+         "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, got " + std::to_string(m.rows) +
+             "x" + std::to_string(m.cols));
   Eigen::MatrixXd out(rows, cols);
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) out(r, c) = m.v[static_cast<std::size_t>(r * cols + c)];
@@ -150,8 +150,7 @@ Eigen::MatrixXd AsShape(const std::string& path, const std::string& key, const C
 
 std::vector<double> AsVector(const std::string& path, const std::string& key, const CvMatrix& m) {
   if (m.rows != 1 && m.cols != 1 && !m.v.empty())
-    Fail(path, key,
-         "expected a vector (1xN or Nx1), got " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
+    Fail(path, key, "expected a vector (1xN or Nx1), got " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
   return m.v;
 }
 

@@ -34,8 +34,7 @@ class XmlTreeBuilder {
     if (!At("<")) Error("expected the <opencv_storage> root element");
     ++pos_;
     const std::string root_name = Name();
-    if (root_name != "opencv_storage")
-      Error("root element is <" + Excerpt(root_name) + ">, expected <opencv_storage>");
+    if (root_name != "opencv_storage") Error("root element is <" + Excerpt(root_name) + ">, expected <opencv_storage>");
     std::string ignored;
     if (!Attributes(&ignored)) {
       std::vector<Frame> stack;
@@ -51,10 +50,10 @@ class XmlTreeBuilder {
   struct Frame {
     Frame(std::string n, CvNode* v) : name(std::move(n)), node(v) {}
     std::string name;
-    CvNode* node;        // nullptr: an element we skip (only validated)
+    CvNode* node;  // nullptr: an element we skip (only validated)
     bool children = false;
     bool has_text = false;
-    std::string text;    // raw text, for elements we keep
+    std::string text;  // raw text, for elements we keep
   };
 
   // Consumes text up to the next markup and that markup.
@@ -225,18 +224,23 @@ class XmlTreeBuilder {
       const std::size_t semi = raw.find(';', i);
       if (semi == std::string::npos || semi - i > 10) Error("bad entity reference");
       const std::string ent = raw.substr(i + 1, semi - i - 1);
-      if (ent == "lt") out += '<';
-      else if (ent == "gt") out += '>';
-      else if (ent == "amp") out += '&';
-      else if (ent == "quot") out += '"';
-      else if (ent == "apos") out += '\'';
+      if (ent == "lt")
+        out += '<';
+      else if (ent == "gt")
+        out += '>';
+      else if (ent == "amp")
+        out += '&';
+      else if (ent == "quot")
+        out += '"';
+      else if (ent == "apos")
+        out += '\'';
       else if (ent.size() > 1 && ent[0] == '#') {
         const bool hex = ent[1] == 'x' || ent[1] == 'X';
         long long cp = 0;
         const std::string digits = ent.substr(hex ? 2 : 1);
         if (digits.empty() || digits.size() > 8) Error("bad character reference &" + Excerpt(ent) + ";");
         for (char c : digits) {
-          const int v = std::isdigit(static_cast<unsigned char>(c))         ? c - '0'
+          const int v = std::isdigit(static_cast<unsigned char>(c))           ? c - '0'
                         : hex && std::isxdigit(static_cast<unsigned char>(c)) ? std::tolower(c) - 'a' + 10
                                                                               : -1;
           if (v < 0) Error("bad character reference &" + Excerpt(ent) + ";");

@@ -72,8 +72,7 @@ std::string YamlString(const std::string& path, const std::string& key, const YA
 }
 
 std::vector<double> YamlDoubleList(const std::string& path, const std::string& key, const YAML::Node& n) {
-  if (!n.IsDefined() || !n.IsSequence())
-    Fail(path, key, std::string("expected a list of numbers, got ") + YamlKind(n));
+  if (!n.IsDefined() || !n.IsSequence()) Fail(path, key, std::string("expected a list of numbers, got ") + YamlKind(n));
   std::vector<double> v;
   std::size_t i = 0;
   for (const YAML::Node& e : n) v.push_back(YamlDouble(path, key + "[" + std::to_string(i++) + "]", e));

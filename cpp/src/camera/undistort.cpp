@@ -51,9 +51,8 @@ void RequireFrameSize(const CameraModel& camera, const cv::Mat& image) {
   Require(!image.empty(), "image", "must not be empty");
   if (camera.width() > 0) {
     Require(image.cols == camera.width() && image.rows == camera.height(), "image",
-            "size " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                " differs from the camera's " + std::to_string(camera.width()) + "x" +
-                std::to_string(camera.height()));
+            "size " + std::to_string(image.cols) + "x" + std::to_string(image.rows) + " differs from the camera's " +
+                std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
   }
 }
 
@@ -101,8 +100,8 @@ void GridRectangles(const CameraModel& camera, const Eigen::Matrix3d* P, Rect2d*
       const double px[2] = {i * (w - 1) / (N - 1), j * (h - 1) / (N - 1)};
       double q[2];
       if (camera.UndistortPoints(px, 1, Eigen::Matrix3d::Identity(), P ? &P34 : nullptr, q) != 0) {
-        throw InvalidArgument("camera: the distortion does not invert at image pixel (" + std::to_string(px[0]) +
-                              ", " + std::to_string(px[1]) + "); cannot choose a new camera matrix");
+        throw InvalidArgument("camera: the distortion does not invert at image pixel (" + std::to_string(px[0]) + ", " +
+                              std::to_string(px[1]) + "); cannot choose a new camera matrix");
       }
       outer->x0 = std::min(outer->x0, q[0]);
       outer->y0 = std::min(outer->y0, q[1]);

@@ -18,7 +18,8 @@ void RequireGeometry(double z, double focal_px, double baseline) {
 double DepthUncertainty(double z, double focal_px, double baseline, double sigma_d, double disparity_scale) {
   RequireGeometry(z, focal_px, baseline);
   Require(std::isfinite(sigma_d) && sigma_d >= 0.0, "sigma_d", "a non-negative disparity error");
-  Require(std::isfinite(disparity_scale) && disparity_scale > 0.0, "disparity_scale", "a positive scale m (d = m d' + n)");
+  Require(std::isfinite(disparity_scale) && disparity_scale > 0.0, "disparity_scale",
+          "a positive scale m (d = m d' + n)");
   return z * z * disparity_scale * sigma_d / (focal_px * baseline);
 }
 

@@ -75,14 +75,12 @@ std::size_t Unproject(const DepthRayTable& rays, const DepthView& depth, float* 
 std::size_t DepthToOrganizedPoints(const DepthRayTable& rays, const DepthView& depth, float* out,
                                    const DepthRange& range) {
   RequireSameSize(rays, depth);
-  Require(!(range.min_depth > range.max_depth) && range.min_depth >= 0.0, "min_depth",
-          "0 <= min_depth <= max_depth");
+  Require(!(range.min_depth > range.max_depth) && range.min_depth >= 0.0, "min_depth", "0 <= min_depth <= max_depth");
   if (depth.encoding == DepthEncoding::kUint16) return Unproject<std::uint16_t>(rays, depth, out, range);
   return Unproject<float>(rays, depth, out, range);
 }
 
-void CompactPoints(const float* points, std::size_t count, std::vector<float>* xyz,
-                   std::vector<std::uint32_t>* index) {
+void CompactPoints(const float* points, std::size_t count, std::vector<float>* xyz, std::vector<std::uint32_t>* index) {
   xyz->clear();
   index->clear();
   xyz->reserve(3 * count);

@@ -15,9 +15,9 @@
 #include <type_traits>
 #include <vector>
 
+#include "depth/registration_kernels.h"
 #include "stereorig/core/error.h"
 #include "stereorig/depth/point_cloud.h"
-#include "depth/registration_kernels.h"
 
 namespace stereorig {
 
@@ -38,14 +38,14 @@ struct DepthColorRegistration::Impl {
   static constexpr int kDelay = 24, kRing = 32;
 
   mutable std::mutex mutex;
-  mutable std::vector<float> pu, pv, pz;  // colour pixel and colour-frame Z per depth sample: kRing rows or all
+  mutable std::vector<float> pu, pv, pz;      // colour pixel and colour-frame Z per depth sample: kRing rows or all
   mutable std::vector<std::int32_t> read_hi;  // per ring row: the last colour row its samples read
-  mutable int pipeline_pause = 0;  // frames left on two passes after a frame whose geometry needed them
-  mutable std::vector<float> zbuf;        // colour-size z-buffer (ColorToDepth)
-  mutable std::vector<float> ru, rv, rz;  // one row of pass A (DepthToColor)
-  mutable std::vector<std::int32_t> bounds;  // one row of footprints: x0 x1 y0 y1 planes of dw each
-  mutable std::vector<std::int32_t> pixels;  // one row of one-pixel footprints (ProjectRow)
-  mutable std::vector<std::uint32_t> rest;   // samples for the general colour path (ColorToDepth)
+  mutable int pipeline_pause = 0;             // frames left on two passes after a frame whose geometry needed them
+  mutable std::vector<float> zbuf;            // colour-size z-buffer (ColorToDepth)
+  mutable std::vector<float> ru, rv, rz;      // one row of pass A (DepthToColor)
+  mutable std::vector<std::int32_t> bounds;   // one row of footprints: x0 x1 y0 y1 planes of dw each
+  mutable std::vector<std::int32_t> pixels;   // one row of one-pixel footprints (ProjectRow)
+  mutable std::vector<std::uint32_t> rest;    // samples for the general colour path (ColorToDepth)
 
   void Build();
   template <typename Model, typename Raw>
@@ -69,7 +69,8 @@ struct DepthColorRegistration::Impl {
   std::size_t SampleSpan(const ColorView& color, const float* u, const float* v, const float* z, std::size_t count,
                          std::uint8_t* out, std::uint8_t* valid) const;
   template <int C>
-  std::size_t SampleOne(const ColorView& color, float u, float v, float z, std::uint8_t* out, std::uint8_t* valid) const;
+  std::size_t SampleOne(const ColorView& color, float u, float v, float z, std::uint8_t* out,
+                        std::uint8_t* valid) const;
 };
 
 void DepthColorRegistration::Impl::Build() {
@@ -109,8 +110,10 @@ void DepthColorRegistration::Impl::Build() {
   // The colour image's extent on the normalized plane, from its border pixels: projections are only trusted
   // there (high-order distortion folds back into the image far outside it).
   std::vector<double> border;
-  for (int x = 0; x <= cw; x += 4) border.insert(border.end(), {double(std::min(x, cw - 1)), 0.0, double(std::min(x, cw - 1)), ch - 1.0});
-  for (int y = 0; y <= ch; y += 4) border.insert(border.end(), {0.0, double(std::min(y, ch - 1)), cw - 1.0, double(std::min(y, ch - 1))});
+  for (int x = 0; x <= cw; x += 4)
+    border.insert(border.end(), {double(std::min(x, cw - 1)), 0.0, double(std::min(x, cw - 1)), ch - 1.0});
+  for (int y = 0; y <= ch; y += 4)
+    border.insert(border.end(), {0.0, double(std::min(y, ch - 1)), cw - 1.0, double(std::min(y, ch - 1))});
   std::vector<double> out(border.size() / 2 * 3);
   color_cam.UnprojectMany(border.data(), border.size() / 2, out.data());
   double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
@@ -143,11 +146,10 @@ constexpr float kMaxHalfWidth = 8.0f;  // a sample closer than the baseline woul
 // Cloned for AVX2 (chosen at load time on CPUs that have it): twice the lanes of the baseline's SSE2. Without
 // FMA, so both clones round alike and every CPU gives the same projections.
 template <typename Model, typename Raw>
-__attribute__((target_clones("avx2", "default")))
-void DepthColorRegistration::Impl::ProjectRow(const DepthView& depth, int row, float* __restrict u,
-                                              float* __restrict v, float* __restrict zc,
-                                              std::int32_t* __restrict box, std::int32_t* __restrict pixel,
-                                              std::int32_t* write_lo, std::int32_t* read_hi_out) const {
+__attribute__((target_clones("avx2", "default"))) void DepthColorRegistration::Impl::ProjectRow(
+    const DepthView& depth, int row, float* __restrict u, float* __restrict v, float* __restrict zc,
+    std::int32_t* __restrict box, std::int32_t* __restrict pixel, std::int32_t* write_lo,
+    std::int32_t* read_hi_out) const {
   const Raw* __restrict raw = reinterpret_cast<const Raw*>(depth.Row(row));
   const std::size_t base = static_cast<std::size_t>(row) * dw;
   const float* __restrict rx = ax.data() + base;
@@ -279,9 +281,8 @@ void DepthColorRegistration::Impl::CheckDepth(const DepthView& depth) const {
 void DepthColorRegistration::Impl::RegisterAny(const DepthView& depth, float* out, std::size_t stride,
                                                bool keep_projections) const {
   CheckDepth(depth);
-  DispatchModel(color_cam.model(), [&](auto model) {
-    Register<decltype(model)>(depth, out, stride, keep_projections);
-  });
+  DispatchModel(color_cam.model(),
+                [&](auto model) { Register<decltype(model)>(depth, out, stride, keep_projections); });
 }
 
 // Colour-to-depth in one pass over the rows: project and splat row r, then sample row r - kDelay, whose
@@ -424,7 +425,8 @@ std::size_t DepthColorRegistration::ColorToDepth(const DepthView& depth, const C
           "the colour camera's size " + std::to_string(m.cw) + "x" + std::to_string(m.ch) + ", got " +
               std::to_string(color.width) + "x" + std::to_string(color.height));
   Require(color.channels == 1 || color.channels == 3 || color.channels == 4, "color", "1, 3 or 4 channels");
-  Require(color.stride >= static_cast<std::size_t>(color.width) * color.channels, "color", "rows of width * channels bytes");
+  Require(color.stride >= static_cast<std::size_t>(color.width) * color.channels, "color",
+          "rows of width * channels bytes");
   Require(out != nullptr, "out", "an output buffer");
   m.CheckDepth(depth);
   std::lock_guard<std::mutex> lock(m.mutex);

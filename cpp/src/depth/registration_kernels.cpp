@@ -53,7 +53,8 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
   const std::size_t n = hn::Lanes(df);
   const auto half = hn::Set(df, 0.5f);
   const auto zero = hn::Zero(df), tol = hn::Set(df, s.tolerance);
-  const auto last_x = hn::Set(df, static_cast<float>(s.width - 1)), last_y = hn::Set(df, static_cast<float>(s.height - 1));
+  const auto last_x = hn::Set(df, static_cast<float>(s.width - 1)),
+             last_y = hn::Set(df, static_cast<float>(s.height - 1));
   const auto width = hn::Set(di, s.width), stride = hn::Set(di, static_cast<std::int32_t>(s.stride));
   const auto channels = hn::Set(di, C), byte = hn::Set(di, 0xFF);
   // Colour reads start at a sample's top-left pixel and its pixel below: 8 bytes each (4 for grey), which must
@@ -64,7 +65,7 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
   const auto sixteen = hn::Set(df, 16.0f);
   const auto sixteen_i = hn::Set(di, 16), even_bytes = hn::Set(di, 0x00FF00FF);
   const auto rounding = hn::Set(d16, std::uint16_t{128});
-  const hn::Rebind<std::uint8_t, decltype(di)> d8;     // one byte per lane
+  const hn::Rebind<std::uint8_t, decltype(di)> d8;         // one byte per lane
   const hn::Repartition<std::uint8_t, decltype(di)> d8x4;  // four bytes per lane
   std::size_t in_rest = 0, coloured = 0;
   // Appends the lanes of `left` (the vector of samples from index i) to the general path's list, from the
@@ -142,8 +143,8 @@ std::size_t Sample(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* val
     if constexpr (C == 1) {
       value = hn::And(value, byte);
     } else {  // channels 1 and 3, into bytes 1 and 3
-      value = hn::Or(value, hn::ShiftLeft<8>(blend(hn::ShiftRight<8>(tl), hn::ShiftRight<8>(tr),
-                                                   hn::ShiftRight<8>(bl), hn::ShiftRight<8>(br))));
+      value = hn::Or(value, hn::ShiftLeft<8>(blend(hn::ShiftRight<8>(tl), hn::ShiftRight<8>(tr), hn::ShiftRight<8>(bl),
+                                                   hn::ShiftRight<8>(br))));
     }
     // 0 in lanes not coloured here: every output byte is written, so nothing needs clearing first.
     value = hn::IfThenElseZero(fast_i, value);
@@ -191,14 +192,15 @@ std::size_t SampleAll(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* 
                             static_cast<std::size_t>(s.width) * static_cast<std::size_t>(s.channels);
   const std::size_t reach = s.channels == 1 ? 4 : 8;
   // Colour and z-buffer bytes are addressed with 32-bit offsets.
-  const bool addressable = bytes < (std::size_t{1} << 31) &&
-                           static_cast<std::size_t>(s.width) * static_cast<std::size_t>(s.height) < (std::size_t{1} << 29);
+  const bool addressable =
+      bytes < (std::size_t{1} << 31) &&
+      static_cast<std::size_t>(s.width) * static_cast<std::size_t>(s.height) < (std::size_t{1} << 29);
   if (s.width >= 2 && s.height >= 2 && bytes >= s.stride + reach && addressable) switch (s.channels) {
-    case 1: return Sample<1>(s, out, valid, rest, assigned);
-    case 3: return Sample<3>(s, out, valid, rest, assigned);
-    case 4: return Sample<4>(s, out, valid, rest, assigned);
-    default: break;
-  }
+      case 1: return Sample<1>(s, out, valid, rest, assigned);
+      case 3: return Sample<3>(s, out, valid, rest, assigned);
+      case 4: return Sample<4>(s, out, valid, rest, assigned);
+      default: break;
+    }
 #endif
   std::size_t in_rest = 0;
   std::fill_n(out, s.count * static_cast<std::size_t>(s.channels), std::uint8_t{0});
@@ -223,8 +225,8 @@ HWY_EXPORT(Target);
 
 std::int64_t SampleSurfaceColorsTarget() { return HWY_DYNAMIC_DISPATCH(Target)(); }
 
-std::size_t SampleSurfaceColors(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* valid,
-                                std::uint32_t* rest, std::size_t* assigned) {
+std::size_t SampleSurfaceColors(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* valid, std::uint32_t* rest,
+                                std::size_t* assigned) {
   return HWY_DYNAMIC_DISPATCH(SampleAll)(s, out, valid, rest, assigned);
 }
 

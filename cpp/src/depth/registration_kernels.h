@@ -22,7 +22,7 @@ struct SurfaceSamples {
   std::size_t count = 0;
   const float* zbuf = nullptr;  // colour-size z-buffer, rows `width` floats apart (INF or NaN: nothing landed)
   int width = 0, height = 0;
-  float tolerance = 0.0f;            // a colour pixel shows the surface when |zbuf - Z| <= tolerance * Z
+  float tolerance = 0.0f;               // a colour pixel shows the surface when |zbuf - Z| <= tolerance * Z
   const std::uint8_t* color = nullptr;  // width x height, `channels` (1, 3 or 4) interleaved bytes per pixel
   std::size_t stride = 0;               // bytes between colour rows
   int channels = 3;
@@ -32,8 +32,8 @@ struct SurfaceSamples {
 // sample inside a surface, 0 for every other, and appends to `rest` (room for count) the index of every other
 // sample with Z > 0. Returns how many went to `rest`; `*assigned` is the number of samples coloured here.
 // Images too small for the vectors, or too large for 32-bit offsets, leave every sample to `rest`.
-std::size_t SampleSurfaceColors(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* valid,
-                                std::uint32_t* rest, std::size_t* assigned);
+std::size_t SampleSurfaceColors(const SurfaceSamples& s, std::uint8_t* out, std::uint8_t* valid, std::uint32_t* rest,
+                                std::size_t* assigned);
 
 // The Highway target SampleSurfaceColors runs on now (HWY_SCALAR: every sample goes to the general path).
 std::int64_t SampleSurfaceColorsTarget();

@@ -16,12 +16,18 @@ struct FormatName {
   int bytes;
 };
 constexpr FormatName kFormats[] = {
-    {PixelFormat::kDepth1mm, "depth_1mm", 2},   {PixelFormat::kDepth100um, "depth_100um", 2},
-    {PixelFormat::kDepthRaw11, "depth_raw11", 2}, {PixelFormat::kRgb888, "rgb888", 3},
-    {PixelFormat::kYuv422, "yuv422", 2},        {PixelFormat::kYuyv, "yuyv", 2},
-    {PixelFormat::kGray8, "gray8", 1},          {PixelFormat::kGray16, "gray16", 2},
-    {PixelFormat::kJpeg, "jpeg", 0},            {PixelFormat::kBayerGrbg, "bayer_grbg", 1},
-    {PixelFormat::kBayerRggb, "bayer_rggb", 1}, {PixelFormat::kBayerBggr, "bayer_bggr", 1},
+    {PixelFormat::kDepth1mm, "depth_1mm", 2},
+    {PixelFormat::kDepth100um, "depth_100um", 2},
+    {PixelFormat::kDepthRaw11, "depth_raw11", 2},
+    {PixelFormat::kRgb888, "rgb888", 3},
+    {PixelFormat::kYuv422, "yuv422", 2},
+    {PixelFormat::kYuyv, "yuyv", 2},
+    {PixelFormat::kGray8, "gray8", 1},
+    {PixelFormat::kGray16, "gray16", 2},
+    {PixelFormat::kJpeg, "jpeg", 0},
+    {PixelFormat::kBayerGrbg, "bayer_grbg", 1},
+    {PixelFormat::kBayerRggb, "bayer_rggb", 1},
+    {PixelFormat::kBayerBggr, "bayer_bggr", 1},
     {PixelFormat::kBayerGbrg, "bayer_gbrg", 1},
 };
 
@@ -95,7 +101,10 @@ VideoMode SelectMode(const std::vector<VideoMode>& modes, const ModeRequest& req
   os << uri << ": unsupported " << StreamName(stream) << " mode ";
   os << (request.width ? std::to_string(request.width) : "*") << "x"
      << (request.height ? std::to_string(request.height) : "*") << "@";
-  if (request.fps > 0) os << request.fps; else os << "*";
+  if (request.fps > 0)
+    os << request.fps;
+  else
+    os << "*";
   os << " " << (request.format ? PixelFormatName(*request.format) : "*") << "; the device offers ";
   if (modes.empty()) os << "no " << StreamName(stream) << " stream";
   for (std::size_t i = 0; i < modes.size(); ++i) os << (i ? ", " : "") << ToString(modes[i]);
@@ -118,7 +127,8 @@ cv::Mat Frame::Mat() const {
     case PixelFormat::kRgb888: type = CV_8UC3; break;
     case PixelFormat::kYuv422:
     case PixelFormat::kYuyv: type = CV_8UC2; break;
-    case PixelFormat::kJpeg: return cv::Mat(1, static_cast<int>(stride), CV_8UC1, const_cast<std::uint8_t*>(data.get()));
+    case PixelFormat::kJpeg:
+      return cv::Mat(1, static_cast<int>(stride), CV_8UC1, const_cast<std::uint8_t*>(data.get()));
     default: type = CV_8UC1; break;
   }
   if (!data) return cv::Mat();

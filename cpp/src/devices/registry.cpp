@@ -72,10 +72,9 @@ std::unique_ptr<Device> OpenDevice(const std::string& text, const DeviceOptions&
   if (const Backend* b = FindBackend(uri.scheme)) return b->open(uri, uri.query);
   for (const KnownBackend& k : kKnown)
     if (uri.scheme == k.scheme)
-      throw DeviceError(text + ": this stereorig was built without the " + k.scheme + " backend (install " +
-                        k.package + " and rebuild)");
-  throw InvalidArgument("uri: unknown backend '" + uri.scheme + "' in '" + text + "'; expected one of " +
-                        SchemeList());
+      throw DeviceError(text + ": this stereorig was built without the " + k.scheme + " backend (install " + k.package +
+                        " and rebuild)");
+  throw InvalidArgument("uri: unknown backend '" + uri.scheme + "' in '" + text + "'; expected one of " + SchemeList());
 }
 
 std::vector<BackendInfo> Backends() {

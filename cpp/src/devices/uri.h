@@ -8,10 +8,10 @@
 namespace stereorig::devices {
 
 struct Uri {
-  std::string text;    // as given, for error messages
-  std::string scheme;  // lower case
-  std::string target;  // percent-decoded
-  DeviceOptions query; // percent-decoded keys and values
+  std::string text;     // as given, for error messages
+  std::string scheme;   // lower case
+  std::string target;   // percent-decoded
+  DeviceOptions query;  // percent-decoded keys and values
 };
 
 // Throws InvalidArgument("uri: ...") when there is no "scheme://".

@@ -16,11 +16,11 @@ namespace hn = hwy::HWY_NAMESPACE;
 
 void Rows(const std::uint8_t* src, std::size_t src_stride, int width, int row_begin, int row_end, bool uyvy,
           const Yuv422Coefficients& k, std::uint8_t* dst, std::size_t dst_stride) {
-#if HWY_TARGET != HWY_SCALAR  // one-lane vectors cannot pack two pixels: the scalar target runs the tail loop
-  const hn::ScalableTag<int32_t> d32;                 // one lane per pixel pair
-  const hn::Rebind<uint8_t, decltype(d32)> d8q;       // the pair's bytes, one per lane
-  const hn::Rebind<uint16_t, decltype(d32)> d16;      // clamped channel of the pair's even / odd pixel
-  const hn::Repartition<uint8_t, decltype(d16)> d8;   // a channel of 2 * lanes consecutive pixels
+#if HWY_TARGET != HWY_SCALAR           // one-lane vectors cannot pack two pixels: the scalar target runs the tail loop
+  const hn::ScalableTag<int32_t> d32;  // one lane per pixel pair
+  const hn::Rebind<uint8_t, decltype(d32)> d8q;      // the pair's bytes, one per lane
+  const hn::Rebind<uint16_t, decltype(d32)> d16;     // clamped channel of the pair's even / odd pixel
+  const hn::Repartition<uint8_t, decltype(d16)> d8;  // a channel of 2 * lanes consecutive pixels
   const int n = static_cast<int>(hn::Lanes(d32));
   const auto bias = hn::Set(d32, 128), yoff = hn::Set(d32, k.y_offset), round = hn::Set(d32, 32768);
   const auto yscale = hn::Set(d32, k.y_scale), rv = hn::Set(d32, k.rv), gu = hn::Set(d32, -k.gu),
@@ -76,8 +76,8 @@ HWY_AFTER_NAMESPACE();
 namespace stereorig::devices {
 HWY_EXPORT(Rows);
 
-void Yuv422ToRgbRows(const std::uint8_t* src, std::size_t src_stride, int width, int row_begin, int row_end,
-                     bool uyvy, const Yuv422Coefficients& k, std::uint8_t* dst, std::size_t dst_stride) {
+void Yuv422ToRgbRows(const std::uint8_t* src, std::size_t src_stride, int width, int row_begin, int row_end, bool uyvy,
+                     const Yuv422Coefficients& k, std::uint8_t* dst, std::size_t dst_stride) {
   HWY_DYNAMIC_DISPATCH(Rows)(src, src_stride, width, row_begin, row_end, uyvy, k, dst, dst_stride);
 }
 

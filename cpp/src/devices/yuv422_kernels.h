@@ -18,7 +18,7 @@ struct Yuv422Coefficients {
 };
 
 // Rows [row_begin, row_end) of a width x height image; `width` even.
-void Yuv422ToRgbRows(const std::uint8_t* src, std::size_t src_stride, int width, int row_begin, int row_end,
-                     bool uyvy, const Yuv422Coefficients& k, std::uint8_t* dst, std::size_t dst_stride);
+void Yuv422ToRgbRows(const std::uint8_t* src, std::size_t src_stride, int width, int row_begin, int row_end, bool uyvy,
+                     const Yuv422Coefficients& k, std::uint8_t* dst, std::size_t dst_stride);
 
 }  // namespace stereorig::devices

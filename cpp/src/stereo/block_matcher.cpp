@@ -26,8 +26,8 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
   const StereoBlockOptions& o = options_;
   stereo_detail::CheckPair(left, right, o);
   Require(o.block_size <= left.cols && o.block_size <= left.rows, "block_size",
-          "window " + std::to_string(o.block_size) + " is larger than the image (" + std::to_string(left.cols) +
-              "x" + std::to_string(left.rows) + ")");
+          "window " + std::to_string(o.block_size) + " is larger than the image (" + std::to_string(left.cols) + "x" +
+              std::to_string(left.rows) + ")");
   const sgm::Kernels& k = sgm::GetKernels(o.simd);
   const int threads = stereo_detail::ThreadCount(o.num_threads);
   const int w = left.cols, h = left.rows, d = o.num_disparities, r = o.block_size / 2;

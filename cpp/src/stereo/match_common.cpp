@@ -64,7 +64,8 @@ cv::Mat ToGrey16(const cv::Mat& image) {
       if (image.channels() == 1) {
         std::copy(p, p + image.cols, o);
       } else {
-        for (int x = 0; x < image.cols; ++x, p += 3) o[x] = static_cast<uint16_t>((77 * p[0] + 150 * p[1] + 29 * p[2] + 128) >> 8);
+        for (int x = 0; x < image.cols; ++x, p += 3)
+          o[x] = static_cast<uint16_t>((77 * p[0] + 150 * p[1] + 29 * p[2] + 128) >> 8);
       }
     } else {
       const uint16_t* p = image.ptr<uint16_t>(y);
@@ -177,8 +178,8 @@ SubpixelSums ClampedSums(const cv::Mat& grey_left, const cv::Mat& grey_right, in
       auto R = [&](int u) { return static_cast<int>(rr[std::clamp(u, 0, w - 1)]); };
       for (int dx = -r; dx <= r; ++dx) {
         const int u = x + dx, ur = u - disparity;
-        const int g = 8 * (L(u + 1) - L(u - 1)) - (L(u + 2) - L(u - 2)) + 8 * (R(ur + 1) - R(ur - 1)) -
-                      (R(ur + 2) - R(ur - 2));
+        const int g =
+            8 * (L(u + 1) - L(u - 1)) - (L(u + 2) - L(u - 2)) + 8 * (R(ur + 1) - R(ur - 1)) - (R(ur + 2) - R(ur - 2));
         const int e = L(u) - R(ur);
         sum_eg += e * g;
         sum_gg += g * g;
@@ -206,7 +207,8 @@ namespace {
 void WindowRow(const uint8_t* p, int w, int16_t* grey, int16_t* grad) {
   auto at = [&](int u) { return static_cast<int>(p[std::clamp(u, 0, w - 1)]); };
   for (int x = 0; x < w; ++x) grey[x] = p[x];
-  for (int x = 0; x < std::min(w, 2); ++x) grad[x] = static_cast<int16_t>(8 * (at(x + 1) - at(x - 1)) - (at(x + 2) - at(x - 2)));
+  for (int x = 0; x < std::min(w, 2); ++x)
+    grad[x] = static_cast<int16_t>(8 * (at(x + 1) - at(x - 1)) - (at(x + 2) - at(x - 2)));
   for (int x = 2; x < w - 2; ++x) grad[x] = static_cast<int16_t>(8 * (p[x + 1] - p[x - 1]) - (p[x + 2] - p[x - 2]));
   for (int x = std::max(2, w - 2); x < w; ++x)
     grad[x] = static_cast<int16_t>(8 * (at(x + 1) - at(x - 1)) - (at(x + 2) - at(x - 2)));
@@ -297,8 +299,8 @@ void FinalizeRow(const sgm::WtaPixel* wta, const int16_t* right_best, int width,
     const int whole = min_d + p.best;
     disparity[x] = static_cast<float>(whole);
     if (confidence)
-      confidence[x] = p.second == sgm::kInf ? 1.f
-                                            : static_cast<float>(p.second - p.cost) / static_cast<float>(p.second);
+      confidence[x] =
+          p.second == sgm::kInf ? 1.f : static_cast<float>(p.second - p.cost) / static_cast<float>(p.second);
     if (!subpixel || p.before == sgm::kInf || p.after == sgm::kInf) continue;
     SubpixelSums sums;
     if (x - r - 2 >= 0 && x + r + 2 < width && x - whole - r - 2 >= 0 && x - whole + r + 2 < width) {
@@ -361,7 +363,7 @@ void FilterSpeckles(cv::Mat* disparity, int size, double range, int threads) {
   // within `range`; runs join (union-find, parents always older ids) where vertical neighbours are. Bands of
   // rows are labelled in parallel and then joined across their boundaries: the same regions as a flood fill.
   const int w = disparity->cols, h = disparity->rows;
-  float* d = disparity->ptr<float>(0);  // continuous: created by the matcher
+  float* d = disparity->ptr<float>(0);                              // continuous: created by the matcher
   std::unique_ptr<int[]> run(new int[static_cast<size_t>(w) * h]);  // run id per pixel, -1 where NaN
   auto joined = [&](size_t i, size_t j) { return !(std::abs(d[j] - d[i]) > range); };
   const int bands = std::max(1, std::min(threads, h / 32));

@@ -8,9 +8,9 @@
 namespace stereorig {
 
 cv::Mat ReprojectImageTo3D(const cv::Mat& disparity, const Eigen::Matrix4d& Q, int invalid_fixed16) {
-  Require(!disparity.empty() && disparity.channels() == 1 &&
-              (disparity.depth() == CV_32F || disparity.depth() == CV_16S),
-          "disparity", "expected a non-empty CV_32FC1 or CV_16SC1 image, got " + cv::typeToString(disparity.type()));
+  Require(
+      !disparity.empty() && disparity.channels() == 1 && (disparity.depth() == CV_32F || disparity.depth() == CV_16S),
+      "disparity", "expected a non-empty CV_32FC1 or CV_16SC1 image, got " + cv::typeToString(disparity.type()));
   Require(Q.allFinite(), "Q", "expected a finite 4x4 matrix");
   const float nan = std::numeric_limits<float>::quiet_NaN();
   cv::Mat out(disparity.size(), CV_32FC3);
@@ -29,7 +29,8 @@ cv::Mat ReprojectImageTo3D(const cv::Mat& disparity, const Eigen::Matrix4d& Q, i
         o[x] = cv::Vec3f(nan, nan, nan);
         continue;
       }
-      o[x] = cv::Vec3f(static_cast<float>(p[0] / p[3]), static_cast<float>(p[1] / p[3]), static_cast<float>(p[2] / p[3]));
+      o[x] =
+          cv::Vec3f(static_cast<float>(p[0] / p[3]), static_cast<float>(p[1] / p[3]), static_cast<float>(p[2] / p[3]));
     }
   }
   return out;

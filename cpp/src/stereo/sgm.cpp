@@ -47,8 +47,9 @@ void CheckSgmOptions(const StereoSGMOptions& o) {
   Require(o.paths == 4 || o.paths == 5 || o.paths == 8, "paths", "expected 4, 5 or 8, got " + std::to_string(o.paths));
   Require(o.census_width >= 1 && o.census_width % 2 == 1 && o.census_height >= 1 && o.census_height % 2 == 1 &&
               o.census_width * o.census_height >= 2 && o.census_width * o.census_height <= 65,
-          "census", "expected odd width and height with 2 <= width * height <= 65 (e.g. 9x7, 5x5), got " +
-                        std::to_string(o.census_width) + "x" + std::to_string(o.census_height));
+          "census",
+          "expected odd width and height with 2 <= width * height <= 65 (e.g. 9x7, 5x5), got " +
+              std::to_string(o.census_width) + "x" + std::to_string(o.census_height));
   Require(o.intensity_weight >= 0 && o.intensity_weight <= 64, "intensity_weight",
           "expected 0..64, got " + std::to_string(o.intensity_weight));
   Require(o.intensity_truncation >= 0 && o.intensity_truncation <= 255, "intensity_truncation",
@@ -70,7 +71,7 @@ struct Context {
   const StereoSGMOptions* o;
   int width, height, d, dp, nplanes, plane_stride;
   uint8_t invalid_cost;
-  const uint8_t* planes_left;   // nplanes planes of height x plane_stride
+  const uint8_t* planes_left;  // nplanes planes of height x plane_stride
   // Right planes reversed (index j = width - 1 - x), zero-padded to j in [rev_jmin, rev_jmin + rev_span):
   // row-major, the nplanes planes of a row next to each other (height x nplanes x rev_span).
   const uint8_t* planes_right_rev;
@@ -166,8 +167,7 @@ class Pass {
     for (int done = 0; done < count; ++done, y_ += step_) {
       const int y = y_;
       const bool stored = y >= store_lo && y < store_hi, deciding = y >= decide_lo && y < decide_hi;
-      uint8_t* cost_row =
-          stored || deciding ? cost_volume + static_cast<ptrdiff_t>(y - volume_y0) * w * dp : Cost(0);
+      uint8_t* cost_row = stored || deciding ? cost_volume + static_cast<ptrdiff_t>(y - volume_y0) * w * dp : Cost(0);
       if (!deciding) Costs(y, cost_row);
       sgm::PassRowArgs r = a_;
       r.cost = cost_row;
@@ -213,8 +213,8 @@ class Pass {
       rrev_ptr_[p] = rrev_.data() + p * span - c_.rev_jmin;
       left_ptr_[p] = c_.Plane(c_.planes_left, p, y);
     }
-    c_.k->cost_row(left_ptr_.data(), rrev_ptr_.data(), c_.nplanes, w, c_.o->min_disparity, c_.d, c_.dp,
-                   c_.invalid_cost, cost);
+    c_.k->cost_row(left_ptr_.data(), rrev_ptr_.data(), c_.nplanes, w, c_.o->min_disparity, c_.d, c_.dp, c_.invalid_cost,
+                   cost);
     IntensityMix(c_, y, cost);
   }
 
@@ -241,12 +241,13 @@ struct StereoSGM::Workspace {
   RawBuffer<uint16_t> p2;      // Context::p2_tables
 };
 
-StereoSGM::StereoSGM(const StereoSGMOptions& options)
-    : options_(options), workspace_(std::make_shared<Workspace>()) {
+StereoSGM::StereoSGM(const StereoSGMOptions& options) : options_(options), workspace_(std::make_shared<Workspace>()) {
   CheckSgmOptions(options_);
 }
 
-cv::Mat StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right) const { return Compute(left, right, 0).disparity; }
+cv::Mat StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right) const {
+  return Compute(left, right, 0).disparity;
+}
 
 StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int outputs) const {
   const StereoSGMOptions& o = options_;
@@ -273,8 +274,8 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
   for (int i = c.d; i < c.dp; ++i) c.pad_mask[i] = sgm::kInf;
   c.p2_lut.resize(256);
   for (int g = 0; g < 256; ++g)
-    c.p2_lut[g] = static_cast<uint16_t>(
-        o.p2_gradient > 0 ? std::max(o.p1, o.p2 * o.p2_gradient / (o.p2_gradient + g)) : o.p2);
+    c.p2_lut[g] =
+        static_cast<uint16_t>(o.p2_gradient > 0 ? std::max(o.p1, o.p2 * o.p2_gradient / (o.p2_gradient + g)) : o.p2);
 
   // The workspace of this matcher, or a private one while another thread uses it.
   std::unique_lock<std::mutex> lock(workspace_->mutex, std::try_to_lock);

@@ -2,13 +2,13 @@
 // on synthetic views.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include "stereorig/calib/calibrate.h"
 #include "stereorig/calib/zhang.h"
@@ -115,9 +115,9 @@ TEST(CalibrateCamera, MatchesOpenCvOnItsOwnCorners) {
   cv::Mat K, dist, std_intr, std_extr, per_view;
   std::vector<cv::Mat> rvecs, tvecs;
   // Tight termination so that the comparison measures the optimum, not OpenCV's 30-iteration default.
-  const double cv_rms = cv::calibrateCamera(c.object, c.image, cv::Size(640, 480), K, dist, rvecs, tvecs, std_intr,
-                                            std_extr, per_view, 0,
-                                            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-15));
+  const double cv_rms =
+      cv::calibrateCamera(c.object, c.image, cv::Size(640, 480), K, dist, rvecs, tvecs, std_intr, std_extr, per_view, 0,
+                          cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-15));
   const CameraCalibrationResult ours = CalibrateCamera(c.object_e, c.image_e, 640, 480);
   EXPECT_NEAR(ours.rms, cv_rms, 1e-4);
   EXPECT_NEAR(ours.camera.fx(), K.at<double>(0, 0), 0.01);
@@ -150,7 +150,8 @@ TEST(CalibrateCamera, RecoversExactSyntheticCamera) {
   const Synthetic s = MakeViews(truth, 12, 7);
   const CameraCalibrationResult r = CalibrateCamera(s.object, s.image, 640, 480);
   EXPECT_LT(r.rms, 1e-6);
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(r.camera.params()[i], truth.params()[i], 1e-5 * std::max(1.0, std::abs(truth.params()[i])));
+  for (int i = 0; i < 9; ++i)
+    EXPECT_NEAR(r.camera.params()[i], truth.params()[i], 1e-5 * std::max(1.0, std::abs(truth.params()[i])));
   for (std::size_t v = 0; v < s.poses.size(); ++v) EXPECT_NEAR((r.cam_from_board[v].t - s.poses[v].t).norm(), 0, 1e-8);
 }
 
@@ -170,7 +171,8 @@ TEST(CalibrateCamera, OtherModels) {
   fo.model = ModelId::kEquidistant;
   const CameraCalibrationResult e = CalibrateCamera(f.object, f.image, 640, 480, fo);
   EXPECT_LT(e.rms, 1e-5);
-  for (int i = 0; i < 8; ++i) EXPECT_NEAR(e.camera.params()[i], fisheye.params()[i], 1e-4 * std::max(1.0, std::abs(fisheye.params()[i])));
+  for (int i = 0; i < 8; ++i)
+    EXPECT_NEAR(e.camera.params()[i], fisheye.params()[i], 1e-4 * std::max(1.0, std::abs(fisheye.params()[i])));
 }
 
 TEST(CalibrateCamera, FixedParameterOptions) {
@@ -235,7 +237,8 @@ TEST(CalibrateCamera, RejectsInjectedOutliers) {
 }
 
 TEST(CalibrateCamera, RejectsOutliersWithFixedAspectRatio) {
-  const CameraModel square(ModelId::kPlumbBob, 640, 480, {530.0, 530.0, 322.0, 241.0, -0.28, 0.09, 0.001, -0.0005, -0.01});
+  const CameraModel square(ModelId::kPlumbBob, 640, 480,
+                           {530.0, 530.0, 322.0, 241.0, -0.28, 0.09, 0.001, -0.0005, -0.01});
   Synthetic s = MakeViews(square, 12, 6, 0.1);
   s.image[4][20] += Eigen::Vector2d(5, 3);
   CalibrateOptions o;
@@ -275,7 +278,9 @@ TEST(CalibrateCamera, ProjectionUncertaintyMatchesMonteCarlo) {
       acc += (uv - uv0) * (uv - uv0).transpose() / N;
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(acc);
-    EXPECT_NEAR(sigma[static_cast<std::size_t>(k)], std::sqrt(eig.eigenvalues()(1)), 0.1 * sigma[static_cast<std::size_t>(k)]) << k;
+    EXPECT_NEAR(sigma[static_cast<std::size_t>(k)], std::sqrt(eig.eigenvalues()(1)),
+                0.1 * sigma[static_cast<std::size_t>(k)])
+        << k;
   }
 }
 

@@ -97,7 +97,8 @@ cv::Mat RenderClean(cv::Size size, const Eigen::Matrix3d& H, int cols, int rows,
       for (const auto& o : offsets) {
         const Eigen::Vector2d b = (Hinv * Eigen::Vector3d(x + o.x(), y + o.y(), 1.0)).hnormalized();
         const bool on = b.x() >= 0 && b.y() >= 0 && b.x() < cols + 1 && b.y() < rows + 1;
-        const bool is_dark = on && ((static_cast<int>(std::floor(b.x())) + static_cast<int>(std::floor(b.y()))) % 2 == 0);
+        const bool is_dark =
+            on && ((static_cast<int>(std::floor(b.x())) + static_cast<int>(std::floor(b.y()))) % 2 == 0);
         sum += is_dark ? dark : bright;
       }
       img.at<float>(y, x) = static_cast<float>(sum / offsets.size());
@@ -131,10 +132,10 @@ Eigen::Matrix3d BoardHomography(int cols, int rows, double square_px, double til
   // A principal point off the pixel grid keeps the corners of the frontal pose off integer positions.
   const Eigen::Matrix3d K =
       (Eigen::Matrix3d() << f, 0, size.width / 2.0 + 0.37, 0, f, size.height / 2.0 + 0.21, 0, 0, 1).finished();
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(tilt_y, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(tilt_x, Eigen::Vector3d::UnitX()))
-                                .toRotationMatrix();
+  const Eigen::Matrix3d R =
+      (Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(tilt_y, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(tilt_x, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   const double z = f / square_px;  // distance at which one square unit spans square_px pixels
   const Eigen::Vector3d centre((cols + 1) / 2.0, (rows + 1) / 2.0, 0.0);
   const Eigen::Vector3d t = Eigen::Vector3d(0, 0, z) - R * centre;
@@ -175,8 +176,8 @@ TEST(Target, BadFieldsThrowInvalidArgument) {
   EXPECT_THROW(Target::Chessboard(1, 6, 0.025), InvalidArgument);
   EXPECT_THROW(Target::Chessboard(9, 6, 0.0), InvalidArgument);
   EXPECT_THROW(Target::Chessboard(9, 6, NAN), InvalidArgument);
-  EXPECT_THROW(Target::Charuco(7, 5, 0.04, 0.05, "DICT_4X4_50"), InvalidArgument);  // marker > square
-  EXPECT_THROW(Target::Charuco(7, 5, 0.04, 0.03, "DICT_9X9_7"), InvalidArgument);   // unknown dictionary
+  EXPECT_THROW(Target::Charuco(7, 5, 0.04, 0.05, "DICT_4X4_50"), InvalidArgument);    // marker > square
+  EXPECT_THROW(Target::Charuco(7, 5, 0.04, 0.03, "DICT_9X9_7"), InvalidArgument);     // unknown dictionary
   EXPECT_THROW(Target::Charuco(12, 12, 0.04, 0.03, "DICT_4X4_50"), InvalidArgument);  // 72 markers > 50
   EXPECT_THROW(Target::Charuco(2, 5, 0.04, 0.03, "DICT_4X4_50"), InvalidArgument);
   EXPECT_THROW(Target::Chessboard(9, 6, 0.025).ObjectPoints({54}), InvalidArgument);
@@ -348,10 +349,11 @@ TEST(RefineCorners, RenderedBoardsAreAccurateAndUnbiased) {
   EXPECT_LT(clean.rms, 0.02);
   EXPECT_LT(clean.mean.norm(), 0.01);
   const RefinerStats noisy = MeasureRendered(1.0, 4.0, 4);  // contrast 170 grey levels, noise sigma 4
-  std::printf("rendered boards: clean rms %.4f px (mean %.4f, %.4f); noisy rms %.4f px, max %.4f, mean (%.4f, "
-              "%.4f), reported sigma %.4f\n",
-              clean.rms, clean.mean.x(), clean.mean.y(), noisy.rms, noisy.max, noisy.mean.x(), noisy.mean.y(),
-              noisy.sigma_reported);
+  std::printf(
+      "rendered boards: clean rms %.4f px (mean %.4f, %.4f); noisy rms %.4f px, max %.4f, mean (%.4f, "
+      "%.4f), reported sigma %.4f\n",
+      clean.rms, clean.mean.x(), clean.mean.y(), noisy.rms, noisy.max, noisy.mean.x(), noisy.mean.y(),
+      noisy.sigma_reported);
   EXPECT_LT(noisy.rms, 0.05);
   EXPECT_LT(noisy.mean.norm(), 3 * noisy.rms / std::sqrt(noisy.n) + 0.005);
   // The refiner's own sigma is an honest order of magnitude of the true error.

@@ -20,8 +20,9 @@ inline StructuredLightGeometry Geometry() { return {580.0, kBaseline, kZ0}; }
 // A plane through (0, 0, z) tilted by yaw_deg about y and pitch_deg about x: its disparity varies across the
 // image, so every sub-pixel phase is sampled (a fronto-parallel plane has a single disparity everywhere).
 inline Scene TiltedPlane(double z, double yaw_deg = 20.0, double pitch_deg = 10.0) {
-  const Eigen::Vector3d n = (Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d n =
+      (Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitZ());
   Scene s;
   s.AddPlane({n, n.z() * z, 0.9});
   return s;
@@ -36,8 +37,9 @@ inline Scene BoxScene(double z_wall = 3.0) {
   a.size = Eigen::Vector3d(0.4, 0.5, 0.4);
   s.AddBox(a);
   SceneBox b;
-  b.world_from_box.R = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))
-                           .toRotationMatrix();
+  b.world_from_box.R =
+      (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   b.world_from_box.t = Eigen::Vector3d(0.45, -0.15, z_wall - 0.6);
   b.size = Eigen::Vector3d(0.45, 0.35, 0.5);
   b.albedo = 0.7;
@@ -79,10 +81,10 @@ inline cv::Mat EdgeBand(const SpeckleFrame& f, int radius = 5, double rel = 0.03
 }
 
 struct DepthScore {
-  double rms = 0.0;          // RMS of decoded - true depth over reachable decoded pixels, metres
-  double model_sigma = 0.0;  // RMS over the same pixels of Z^2 sigma_d / (f b)
-  double disparity_rms = 0.0;  // RMS disparity error (px) over the same pixels
-  double density = 0.0;      // decoded fraction of the reachable pixels
+  double rms = 0.0;             // RMS of decoded - true depth over reachable decoded pixels, metres
+  double model_sigma = 0.0;     // RMS over the same pixels of Z^2 sigma_d / (f b)
+  double disparity_rms = 0.0;   // RMS disparity error (px) over the same pixels
+  double density = 0.0;         // decoded fraction of the reachable pixels
   double false_fraction = 0.0;  // decoded pixels that are not reachable, over all decoded
   int reachable = 0;
 };

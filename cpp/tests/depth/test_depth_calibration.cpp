@@ -7,11 +7,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <unistd.h>
 
 #include "stereorig/camera/io.h"
 #include "stereorig/camera/rotation.h"
@@ -27,7 +27,8 @@ CameraModel IrCamera() {  // Kinect-v1-like IR camera with some distortion
   return CameraModel(ModelId::kPlumbBob, 640, 480, {580.0, 581.0, 319.2, 242.7, -0.12, 0.21, 0.0008, -0.0005, -0.1});
 }
 CameraModel ColorCamera() {  // a larger colour image: the rig's cameras need not share a size
-  return CameraModel(ModelId::kPlumbBob, 1280, 1024, {1050.0, 1049.0, 642.1, 508.3, 0.08, -0.15, -0.0004, 0.0007, 0.05});
+  return CameraModel(ModelId::kPlumbBob, 1280, 1024,
+                     {1050.0, 1049.0, 642.1, 508.3, 0.08, -0.15, -0.0004, 0.0007, 0.05});
 }
 Rigid3d TrueColorFromDepth() {
   return {RodriguesToMatrix(Eigen::Vector3d(0.004, -0.012, 0.003)), Eigen::Vector3d(-0.0251, 0.0008, 0.0015)};
@@ -83,7 +84,8 @@ TEST(IrTo8Bit, PercentilesMapToTheEndsAndHotPixelsAreIgnored) {
   // A dim 10-bit ramp 100..299 (200 values, 1000 pixels each), plus hot pixels at 1023.
   cv::Mat ir(400, 500, CV_16U);
   for (int y = 0; y < ir.rows; ++y)
-    for (int x = 0; x < ir.cols; ++x) ir.at<unsigned short>(y, x) = static_cast<unsigned short>(100 + (y * ir.cols + x) / 1000);
+    for (int x = 0; x < ir.cols; ++x)
+      ir.at<unsigned short>(y, x) = static_cast<unsigned short>(100 + (y * ir.cols + x) / 1000);
   for (int k = 0; k < 50; ++k) ir.at<unsigned short>(k * 7, k * 9) = 1023;
   const cv::Mat out = IrTo8Bit(ir, 1.0, 99.0);
   ASSERT_EQ(out.type(), CV_8U);
@@ -152,8 +154,8 @@ Detections Simulate(int n, double noise_px, unsigned seed) {
 
 TEST(CalibrateDepthCamera, RecoversColorFromDepthWithinOneMillimetreAndATenthOfADegree) {
   const Detections d = Simulate(16, 0.08, 3);
-  const DepthCameraCalibrationResult r = CalibrateDepthCamera(d.object, d.ir, 640, 480, d.object, d.color, 1280, 1024,
-                                                              d.pairs);
+  const DepthCameraCalibrationResult r =
+      CalibrateDepthCamera(d.object, d.ir, 640, 480, d.object, d.color, 1280, 1024, d.pairs);
   const Rigid3d truth = TrueColorFromDepth();
   const Rigid3d& got = r.calibration.color_from_depth;
   EXPECT_LT((got.t - truth.t).norm(), 1e-3) << got.t.transpose();
@@ -171,8 +173,8 @@ TEST(CalibrateDepthCamera, RecoversColorFromDepthWithinOneMillimetreAndATenthOfA
 
 TEST(CalibrateDepthCamera, MatchesOpenCvStereoCalibrateOnTheSameDetections) {
   const Detections d = Simulate(12, 0.1, 11);
-  const DepthCameraCalibrationResult r = CalibrateDepthCamera(d.object, d.ir, 640, 480, d.object, d.color, 1280, 1024,
-                                                              d.pairs);
+  const DepthCameraCalibrationResult r =
+      CalibrateDepthCamera(d.object, d.ir, 640, 480, d.object, d.color, 1280, 1024, d.pairs);
   // cv::stereoCalibrate with our intrinsics held (CALIB_FIX_INTRINSIC) vs ours with fix_intrinsics: same problem.
   std::vector<std::vector<cv::Point3f>> obj;
   std::vector<std::vector<cv::Point2f>> a, b;
@@ -203,7 +205,8 @@ TEST(CalibrateDepthCamera, MatchesOpenCvStereoCalibrateOnTheSameDetections) {
       for (auto& p : view) p = p.cast<float>().cast<double>();
     return v;
   };
-  const StereoCalibrationResult ours = StereoCalibrateDepthColor(d.object, as_float(d.ir), as_float(d.color), ir, co, o);
+  const StereoCalibrationResult ours =
+      StereoCalibrateDepthColor(d.object, as_float(d.ir), as_float(d.color), ir, co, o);
   Eigen::Matrix3d Rcv;
   cv::cv2eigen(R, Rcv);
   EXPECT_LT(RotationErrorDeg(ours.right_from_left.R, Rcv), 1e-4);
@@ -229,8 +232,7 @@ TEST(CalibrateDepthCamera, RejectsBadInput) {
   auto shifted = d.object;
   for (auto& v : shifted)
     for (auto& p : v) p.x() += 10.0;
-  EXPECT_THROW(CalibrateDepthCamera(d.object, d.ir, 640, 480, shifted, d.color, 1280, 1024, d.pairs),
-               CalibrationError);
+  EXPECT_THROW(CalibrateDepthCamera(d.object, d.ir, 640, 480, shifted, d.color, 1280, 1024, d.pairs), CalibrationError);
 }
 
 // ---- depth correction -----------------------------------------------------------------------------------------
@@ -269,7 +271,8 @@ std::vector<PlaneView> PlaneViews(const Eigen::Vector2d& offset, Bias bias, unsi
   for (double z = 0.5; z <= 4.01; z += 0.35) {
     PlaneView v;
     const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.3 * u(rng), Eigen::Vector3d::UnitX()) *
-                               Eigen::AngleAxisd(0.3 * u(rng), Eigen::Vector3d::UnitY())).matrix();
+                               Eigen::AngleAxisd(0.3 * u(rng), Eigen::Vector3d::UnitY()))
+                                  .matrix();
     v.ir_from_board = Rigid3d(R, Eigen::Vector3d(0.05 * u(rng), 0.05 * u(rng), z));
     v.depth = PlaneDepth(IrCamera(), offset, v.ir_from_board, bias, 0.0015, rng);
     // Compare inside the board minus a 5 cm border (the border pixels mix board and background on real sensors).
@@ -376,8 +379,8 @@ TEST(FitDepthCorrection, RejectsBadInput) {
   DepthCorrectionOptions o;
   o.degree = 3;
   EXPECT_THROW(FitDepthCorrection(z.data(), z.data(), 4, o), InvalidArgument);
-  EXPECT_THROW(FitDepthCorrection(z.data(), z.data(), 3), CalibrationError);      // degree 2 needs 4
-  EXPECT_THROW(FitDepthCorrection(same.data(), z.data(), 4), CalibrationError);   // one distinct depth
+  EXPECT_THROW(FitDepthCorrection(z.data(), z.data(), 3), CalibrationError);     // degree 2 needs 4
+  EXPECT_THROW(FitDepthCorrection(same.data(), z.data(), 4), CalibrationError);  // one distinct depth
   const std::vector<double> bad{1.0, -2.0, 3.0, 4.0};
   EXPECT_THROW(FitDepthCorrection(bad.data(), z.data(), 4), InvalidArgument);
   const std::vector<double> nan{1.0, NAN, 3.0, 4.0};
@@ -423,7 +426,8 @@ TEST(ApplyDepthCorrection, KeepsTheConventionsOfBothDepthTypes) {
 // ---- the calibration folder -----------------------------------------------------------------------------------
 
 std::filesystem::path TempDir(const char* name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("stereorig_test_depth_" + std::to_string(::getpid()) + name);
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("stereorig_test_depth_" + std::to_string(::getpid()) + name);
   std::filesystem::remove_all(dir);
   return dir;
 }

@@ -47,8 +47,8 @@ TEST(LocalContrast, MatchesOpenCVDefinition) {
     int w, h, type, window;
     double eps;
   };
-  const Case cases[] = {{640, 480, CV_8UC1, 15, 2.0}, {97, 61, CV_8UC1, 3, 0.5},  {80, 50, CV_16UC1, 15, 512.0},
-                        {33, 40, CV_16UC1, 9, 16.0},  {10, 7, CV_8UC1, 15, 2.0},  {1, 20, CV_8UC1, 5, 2.0}};
+  const Case cases[] = {{640, 480, CV_8UC1, 15, 2.0}, {97, 61, CV_8UC1, 3, 0.5}, {80, 50, CV_16UC1, 15, 512.0},
+                        {33, 40, CV_16UC1, 9, 16.0},  {10, 7, CV_8UC1, 15, 2.0}, {1, 20, CV_8UC1, 5, 2.0}};
   for (const Case& c : cases) {
     SCOPED_TRACE(std::to_string(c.w) + "x" + std::to_string(c.h) + " window " + std::to_string(c.window));
     const cv::Mat img = Speckles(c.w, c.h, c.type, 3 + c.w);

@@ -40,7 +40,8 @@ TEST(DepthToPoints, ProjectBackOntoPixelCentresWithTheirDepth) {
   const int w = cam.width(), h = cam.height();
   std::vector<std::uint16_t> mm(static_cast<std::size_t>(w) * h);
   for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) mm[v * w + u] = static_cast<std::uint16_t>((u * 7 + v * 13) % 4000 + (u % 17 == 0 ? 0 : 500));
+    for (int u = 0; u < w; ++u)
+      mm[v * w + u] = static_cast<std::uint16_t>((u * 7 + v * 13) % 4000 + (u % 17 == 0 ? 0 : 500));
   mm[0] = 0;  // no value
   std::vector<float> cloud(mm.size() * 3);
   const std::size_t valid = DepthToOrganizedPoints(table, DepthView::Uint16(mm.data(), w, h), cloud.data());

@@ -49,10 +49,11 @@ struct Rig {
                            Eigen::Vector3d(-0.025, 0.0015, 0.002)};
   Scene scene;
   int w = 640, h = 480;
-  std::vector<float> depth;      // depth camera, float metres
+  std::vector<float> depth;                   // depth camera, float metres
   std::vector<Eigen::Vector3d> depth_points;  // the surface point of each depth pixel (depth frame)
-  std::vector<double> truth_z;   // colour camera: true Z (colour frame)
-  std::vector<int> truth_class;  // 0 wall seen by the depth camera, 1 box, 2 wall hidden from it (occluded or outside its image)
+  std::vector<double> truth_z;                // colour camera: true Z (colour frame)
+  std::vector<int>
+      truth_class;  // 0 wall seen by the depth camera, 1 box, 2 wall hidden from it (occluded or outside its image)
   std::vector<Eigen::Vector3d> truth_points;  // depth frame
 
   Rig() {
@@ -189,8 +190,8 @@ TEST(Registration, DepthToColorEdgesValuesAndHoles) {
   double sum = 0, sq = 0, worst = 0;
   for (double e : errors) sum += e, sq += e * e, worst = std::max(worst, std::abs(e));
   const double mean = sum / errors.size(), rms = std::sqrt(sq / errors.size());
-  std::printf("silhouette edges, %zu row crossings: mean %+.3f px, rms %.3f px, max %.3f px\n", errors.size(), mean, rms,
-              worst);
+  std::printf("silhouette edges, %zu row crossings: mean %+.3f px, rms %.3f px, max %.3f px\n", errors.size(), mean,
+              rms, worst);
   // Pixel-quantized edges (a depth-pixel footprint, then a colour-pixel decision): each row within about a pixel,
   // the edge itself (averaged over rows) within a small fraction of one.
   EXPECT_LT(std::abs(mean), 0.2) << "mean " << mean << " rms " << rms << " max " << worst;
@@ -220,8 +221,8 @@ TEST(Registration, Uint16MillimetresGiveTheSameImage) {
 
 // A smooth texture on the scene's surfaces, by surface point (depth frame).
 cv::Vec3b Texture(const Eigen::Vector3d& p, bool box) {
-  return cv::Vec3b(static_cast<uchar>(128 + 100 * std::sin(8 * p.x())), static_cast<uchar>(128 + 100 * std::sin(8 * p.y())),
-                   box ? 200 : 50);
+  return cv::Vec3b(static_cast<uchar>(128 + 100 * std::sin(8 * p.x())),
+                   static_cast<uchar>(128 + 100 * std::sin(8 * p.y())), box ? 200 : 50);
 }
 
 TEST(Registration, ColorToDepthOnlyWhereTheColourCameraSeesTheSurface) {
@@ -295,8 +296,8 @@ TEST(Registration, RejectsBadArguments) {
   EXPECT_THROW(DepthColorRegistration(rig.depth_cam, rig.color_cam, rig.color_from_depth, o), InvalidArgument);
   const DepthColorRegistration reg(rig.depth_cam, rig.color_cam, rig.color_from_depth);
   std::vector<std::uint8_t> color(10 * 10 * 3), out(rig.w * rig.h * 3);
-  EXPECT_THROW(reg.ColorToDepth(DepthView::Float32(rig.depth.data(), rig.w, rig.h), ColorView{color.data(), 10, 10, 3, 30},
-                                out.data(), nullptr),
+  EXPECT_THROW(reg.ColorToDepth(DepthView::Float32(rig.depth.data(), rig.w, rig.h),
+                                ColorView{color.data(), 10, 10, 3, 30}, out.data(), nullptr),
                InvalidArgument);
 }
 
@@ -317,10 +318,9 @@ TEST(Registration, ColorToDepthRowPipelineGivesTheBytesOfTwoPasses) {
   const std::vector<std::uint8_t> color = RandomBytes(static_cast<std::size_t>(rig.w) * rig.h * 4, 5);
   std::vector<std::uint16_t> mm(rig.depth.size());
   for (std::size_t i = 0; i < mm.size(); ++i) mm[i] = static_cast<std::uint16_t>(std::lround(rig.depth[i] * 1000.0));
-  const std::vector<Rigid3d> poses = {
-      rig.color_from_depth,
-      {rig.color_from_depth.R, Eigen::Vector3d(-0.025, -0.2, 0.002)},
-      {RotationZ(M_PI / 2) * rig.color_from_depth.R, rig.color_from_depth.t}};
+  const std::vector<Rigid3d> poses = {rig.color_from_depth,
+                                      {rig.color_from_depth.R, Eigen::Vector3d(-0.025, -0.2, 0.002)},
+                                      {RotationZ(M_PI / 2) * rig.color_from_depth.R, rig.color_from_depth.t}};
   RegistrationOptions two_passes;
   two_passes.row_pipeline = false;
   const std::size_t n = rig.depth.size();
@@ -330,9 +330,11 @@ TEST(Registration, ColorToDepthRowPipelineGivesTheBytesOfTwoPasses) {
     for (int channels : {1, 3, 4}) {
       for (bool u16 : {false, true}) {
         for (int frame = 0; frame < 2; ++frame) {
-          const DepthView dv = u16 ? DepthView::Uint16(mm.data(), rig.w, rig.h) : DepthView::Float32(rig.depth.data(), rig.w, rig.h);
+          const DepthView dv =
+              u16 ? DepthView::Uint16(mm.data(), rig.w, rig.h) : DepthView::Float32(rig.depth.data(), rig.w, rig.h);
           const ColorView cv{color.data(), rig.w, rig.h, channels, static_cast<std::size_t>(rig.w) * channels};
-          std::vector<std::uint8_t> out_a(n * channels, 0xAB), valid_a(n, 0xAB), out_b(n * channels, 0xCD), valid_b(n, 0xCD);
+          std::vector<std::uint8_t> out_a(n * channels, 0xAB), valid_a(n, 0xAB), out_b(n * channels, 0xCD),
+              valid_b(n, 0xCD);
           const std::size_t a = piped.ColorToDepth(dv, cv, out_a.data(), valid_a.data());
           const std::size_t b = passes.ColorToDepth(dv, cv, out_b.data(), valid_b.data());
           const std::string where = "pose " + std::to_string(k) + " channels " + std::to_string(channels) +

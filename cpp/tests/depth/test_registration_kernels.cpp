@@ -38,8 +38,10 @@ Case MakeCase(int width, int height, int channels, std::size_t pad, std::size_t 
       float& zb = c.zbuf[static_cast<std::size_t>(y) * width + x];
       zb = x < width / 3 ? 1.0f + 0.001f * y : (y < height / 2 ? 2.0f + 0.002f * x : 3.0f);
       const float r = unit(rng);
-      if (r < 0.03f) zb = std::numeric_limits<float>::infinity();
-      else if (r < 0.05f) zb = std::numeric_limits<float>::quiet_NaN();
+      if (r < 0.03f)
+        zb = std::numeric_limits<float>::infinity();
+      else if (r < 0.05f)
+        zb = std::numeric_limits<float>::quiet_NaN();
     }
   // The image ends exactly at its last pixel: a read past it is a heap overflow under ASan.
   c.color.resize((static_cast<std::size_t>(height) - 1) * c.stride + static_cast<std::size_t>(width) * channels);
@@ -48,18 +50,25 @@ Case MakeCase(int width, int height, int channels, std::size_t pad, std::size_t 
   for (std::size_t i = 0; i < samples; ++i) {
     float u = ux(rng), v = vy(rng);
     const float r = unit(rng);
-    if (r < 0.05f) u = width - 1.0f - 0.5f * unit(rng);   // next to the last column
-    else if (r < 0.10f) v = height - 1.0f - 0.5f * unit(rng);  // next to the last row
-    else if (r < 0.12f) u = std::numeric_limits<float>::quiet_NaN();
+    if (r < 0.05f)
+      u = width - 1.0f - 0.5f * unit(rng);  // next to the last column
+    else if (r < 0.10f)
+      v = height - 1.0f - 0.5f * unit(rng);  // next to the last row
+    else if (r < 0.12f)
+      u = std::numeric_limits<float>::quiet_NaN();
     const int x = std::clamp(static_cast<int>(std::floor(u)), 0, width - 1);
     const int y = std::clamp(static_cast<int>(std::floor(v)), 0, height - 1);
     float z = c.zbuf[static_cast<std::size_t>(y) * width + x];
     if (!std::isfinite(z)) z = 2.0f;
     const float s = unit(rng);
-    if (s < 0.05f) z = std::numeric_limits<float>::quiet_NaN();  // no sample
-    else if (s < 0.08f) z = 0.0f;
-    else if (s < 0.15f) z *= 1.5f;  // behind the surface there: occluded
-    else z *= 1.0f + 0.01f * (unit(rng) - 0.5f);  // on it, within the tolerance
+    if (s < 0.05f)
+      z = std::numeric_limits<float>::quiet_NaN();  // no sample
+    else if (s < 0.08f)
+      z = 0.0f;
+    else if (s < 0.15f)
+      z *= 1.5f;  // behind the surface there: occluded
+    else
+      z *= 1.0f + 0.01f * (unit(rng) - 0.5f);  // on it, within the tolerance
     c.u.push_back(u), c.v.push_back(v), c.z.push_back(z);
   }
   return c;
@@ -83,7 +92,8 @@ void Reference(const Case& c, float tol, std::vector<std::uint8_t>* out, std::ve
       }
       // The kernels leave to the general path a sample whose 8-byte reads would pass the image's last byte.
       const std::size_t reach = C == 1 ? 4 : 8;
-      fast = fast && (static_cast<std::size_t>(y0) + 1) * c.stride + static_cast<std::size_t>(x0) * C + reach <= c.color.size();
+      fast = fast &&
+             (static_cast<std::size_t>(y0) + 1) * c.stride + static_cast<std::size_t>(x0) * C + reach <= c.color.size();
       if (fast) {
         const int iu = static_cast<int>(16.0f * (u - fx0) + 0.5f), iv = static_cast<int>(16.0f * (v - fy0) + 0.5f);
         const std::uint8_t* p0 = &c.color[static_cast<std::size_t>(y0) * c.stride + static_cast<std::size_t>(x0) * C];
@@ -107,7 +117,7 @@ TEST(RegistrationKernels, EveryTargetGivesTheDefinitionsBytesAndLeavesTheRestToT
   const float tol = 0.02f;
   for (int channels : {1, 3, 4})
     for (const auto& [w, h, pad, samples] : {std::tuple{37, 23, 0, 1001}, std::tuple{64, 48, 5, 4096},
-                                              std::tuple{5, 4, 0, 67}, std::tuple{160, 120, 3, 19200}}) {
+                                             std::tuple{5, 4, 0, 67}, std::tuple{160, 120, 3, 19200}}) {
       const Case c = MakeCase(w, h, channels, static_cast<std::size_t>(pad), static_cast<std::size_t>(samples), rng);
       std::vector<std::uint8_t> want_out, want_valid;
       std::vector<std::uint32_t> want_rest;

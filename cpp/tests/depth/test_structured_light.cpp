@@ -64,7 +64,8 @@ TEST(SpeckleModel, DisparitySignConvention) {
   EXPECT_DOUBLE_EQ(SpeckleDisparityFromDepth(g, g.z0), 0.0);
   EXPECT_LT(SpeckleDisparityFromDepth(g, 3.0), 0.0);
   EXPECT_NEAR(SpeckleDisparityFromDepth(g, 2.0), 580.0 * 0.075 * (0.5 - 1.0), 1e-12);
-  for (double z : {0.5, 1.0, 2.5, 4.0}) EXPECT_NEAR(SpeckleDepthFromDisparity(g, SpeckleDisparityFromDepth(g, z)), z, 1e-12);
+  for (double z : {0.5, 1.0, 2.5, 4.0})
+    EXPECT_NEAR(SpeckleDepthFromDisparity(g, SpeckleDisparityFromDepth(g, z)), z, 1e-12);
   EXPECT_TRUE(std::isnan(SpeckleDepthFromDisparity(g, -43.5)));  // 1/Z = 0: infinitely far, no depth
   int lo, n;
   SpeckleDisparityRange(g, 0.5, 5.0, &lo, &n);
@@ -230,8 +231,12 @@ TEST(KinectRaw, MatchesPublishedFormulaAndRoundTrips) {
   EXPECT_NEAR(KinectRawToDepth(600), 0.6720, 1e-4);  // a worked example of the formula
   // Images.
   cv::Mat raw(2, 3, CV_16UC1);
-  raw.at<uint16_t>(0, 0) = 500; raw.at<uint16_t>(0, 1) = 800; raw.at<uint16_t>(0, 2) = 1000;
-  raw.at<uint16_t>(1, 0) = 2047; raw.at<uint16_t>(1, 1) = 4000; raw.at<uint16_t>(1, 2) = 0;
+  raw.at<uint16_t>(0, 0) = 500;
+  raw.at<uint16_t>(0, 1) = 800;
+  raw.at<uint16_t>(0, 2) = 1000;
+  raw.at<uint16_t>(1, 0) = 2047;
+  raw.at<uint16_t>(1, 1) = 4000;
+  raw.at<uint16_t>(1, 2) = 0;
   const cv::Mat depth = KinectRawToDepth(raw);
   EXPECT_NEAR(depth.at<float>(0, 1), Published(800), 1e-6);
   EXPECT_TRUE(std::isnan(depth.at<float>(1, 0)));

@@ -83,9 +83,11 @@ TEST_P(DecodeAtDistance, BoxSceneWithinModelAndDense) {
   // describes); density over every reachable pixel, edges included.
   const cv::Mat band = EdgeBand(f);
   const DepthScore s = Score(depth, f, Geometry(), sigma_d, band);
-  std::printf("box scene: rms %.5f m (all reachable %.5f), model %.5f m, ratio %.3f, density %.4f, false %.4f, "
-              "edge band %.1f %%\n", s.rms, all.rms, s.model_sigma, s.rms / s.model_sigma, all.density,
-              all.false_fraction, 100.0 * cv::countNonZero(band) / band.total());
+  std::printf(
+      "box scene: rms %.5f m (all reachable %.5f), model %.5f m, ratio %.3f, density %.4f, false %.4f, "
+      "edge band %.1f %%\n",
+      s.rms, all.rms, s.model_sigma, s.rms / s.model_sigma, all.density, all.false_fraction,
+      100.0 * cv::countNonZero(band) / band.total());
   EXPECT_LE(s.rms, 1.5 * s.model_sigma);
   EXPECT_GE(all.density, 0.95);
   EXPECT_LE(all.false_fraction, 0.01);  // shadows stay holes

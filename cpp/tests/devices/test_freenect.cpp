@@ -242,7 +242,8 @@ TEST(Freenect, TimestampsUnwrapThe32BitClock) {
   // Four frames around the 2^32 wrap of the 60 MHz counter (every 71.6 s).
   const std::uint32_t first = 4294967295u - 3000000u;
   DumpWriter w(fakenect_test::MakeTempDir("wrap"));
-  for (int i = 0; i < 4; ++i) w.Depth(1.0 + i / 30.0, first + static_cast<std::uint32_t>(i) * 2000000u, fakenect_test::SceneRaw(i));
+  for (int i = 0; i < 4; ++i)
+    w.Depth(1.0 + i / 30.0, first + static_cast<std::uint32_t>(i) * 2000000u, fakenect_test::SceneRaw(i));
   w.Finish();
   UseDump(w.dir());
   auto device = OpenDevice("freenect://0");

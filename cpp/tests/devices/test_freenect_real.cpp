@@ -40,7 +40,7 @@ TEST(FreenectReal, ListAndOpenAgree) {
   } catch (const DeviceError& e) {
     EXPECT_NE(std::string(e.what()).find(beyond + ": no device"), std::string::npos) << e.what();
   }
-  if (kinects.empty()) return;  // nothing more to check without hardware: the refusal above is the test
+  if (kinects.empty()) return;               // nothing more to check without hardware: the refusal above is the test
   for (int round = 0; round < 2; ++round) {  // the second round checks reopening
     auto device = OpenDevice(kinects[0].uri);
     device->Start(StartOptions{});
@@ -60,8 +60,8 @@ TEST(FreenectReal, ListAndOpenAgree) {
     const double device_s = last->Find(StreamType::kDepth)->timestamp - depth->timestamp;
     const double host_s = last->Find(StreamType::kDepth)->host_time - depth->host_time;
     EXPECT_NEAR(device_s / host_s, 1.0, 0.1) << device_s << " s of device clock in " << host_s << " s";
-    const double gravity = std::hypot(device->GetControl("accel_x"), device->GetControl("accel_y"),
-                                      device->GetControl("accel_z"));
+    const double gravity =
+        std::hypot(device->GetControl("accel_x"), device->GetControl("accel_y"), device->GetControl("accel_z"));
     EXPECT_NEAR(gravity, 9.81, 2.0);  // a Kinect at rest measures gravity
     device->Close();
   }

@@ -29,8 +29,7 @@ constexpr std::uint64_t kPeriod = 33333;  // us at 30 fps
 struct TempFile {
   std::string path;
   explicit TempFile(const std::string& name)
-      : path((std::filesystem::temp_directory_path() /
-              ("stereorig_" + name + "_" + std::to_string(getpid()) + ".oni"))
+      : path((std::filesystem::temp_directory_path() / ("stereorig_" + name + "_" + std::to_string(getpid()) + ".oni"))
                  .string()) {}
   ~TempFile() { std::remove(path.c_str()); }
 };
@@ -253,7 +252,8 @@ TEST(Openni2Playback, MirrorsRecordedFramesInSoftware) {
   for (const Frame& f : b->frames) {
     const std::int64_t i = LiveIndexOf(*a->Find(f.stream), live);
     ASSERT_GE(i, 0);
-    EXPECT_EQ(test::CompareWithScene(f, test::Full(320, 240, true), i, ModeFormat(f.stream)), "") << StreamName(f.stream);
+    EXPECT_EQ(test::CompareWithScene(f, test::Full(320, 240, true), i, ModeFormat(f.stream)), "")
+        << StreamName(f.stream);
   }
 }
 
@@ -272,7 +272,7 @@ TEST(Openni2Playback, ErrorsNameTheFileAndTheProblem) {
   d->Start(ThreeStreams());
   EXPECT_THROW(d->StartRecording("/no/such/dir/x.oni"), DeviceError);
   EXPECT_TRUE(d->Read(2.0).has_value());  // still fine
-  d->StopRecording();                      // nothing to stop: a no-op
+  d->StopRecording();                     // nothing to stop: a no-op
 
   TempFile file("errors");
   d->StartRecording(file.path);

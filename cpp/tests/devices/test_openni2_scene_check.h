@@ -74,8 +74,7 @@ inline std::string CompareWithScene(const Frame& f, const Window& win, std::int6
           }
           break;
         }
-        default:
-          return "unexpected format";
+        default: return "unexpected format";
       }
       if (!ok && bad++ == 0)
         first = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") = " + std::to_string(got) +

@@ -28,8 +28,7 @@ std::vector<VideoMode> Expected(StreamType type) {
       return {m(640, 480, 30, PixelFormat::kRgb888), m(640, 480, 30, PixelFormat::kYuv422),
               m(320, 240, 30, PixelFormat::kRgb888), m(320, 240, 30, PixelFormat::kYuv422),
               m(320, 240, 60, PixelFormat::kRgb888)};
-    case StreamType::kIr:
-      return {m(640, 480, 30, PixelFormat::kGray16), m(320, 240, 30, PixelFormat::kGray16)};
+    case StreamType::kIr: return {m(640, 480, 30, PixelFormat::kGray16), m(320, 240, 30, PixelFormat::kGray16)};
   }
   return {};
 }
@@ -266,7 +265,7 @@ TEST(Openni2VirtualCamera, UnplugMidStreamThrowsAndTheDeviceReopens) {
   } catch (const DeviceError& e) {
     EXPECT_NE(std::string(e.what()).find("disconnected"), std::string::npos) << e.what();
   }
-  EXPECT_LE(sets, 2);  // 4 frames = 2 sets at most
+  EXPECT_LE(sets, 2);                       // 4 frames = 2 sets at most
   EXPECT_THROW(d->Read(0.1), DeviceError);  // stays failed
   d->Stop();
   EXPECT_THROW(d->Start(o), DeviceError);
@@ -290,9 +289,8 @@ TEST(Openni2VirtualCamera, ReadAfterStopThrowsAndTheDeviceRestartsAndReopens) {
   EXPECT_FALSE(d->IsStreaming());
   EXPECT_THROW(d->Read(0.1), DeviceError);
   // A frame handed out before Stop stays valid (it holds the driver's buffer).
-  EXPECT_EQ(test::CompareWithScene(first->frames[0], test::Full(320, 240), first->frames[0].index,
-                                   PixelFormat::kGray16),
-            "");
+  EXPECT_EQ(
+      test::CompareWithScene(first->frames[0], test::Full(320, 240), first->frames[0].index, PixelFormat::kGray16), "");
   d->Start(o);
   const std::optional<FrameSet> again = d->Read(2.0);
   ASSERT_TRUE(again.has_value());
@@ -309,8 +307,8 @@ TEST(Openni2VirtualCamera, ColorCameraControls) {
   std::unique_ptr<Device> d = OpenDevice(kUri);
   std::vector<std::string> names;
   for (const ControlInfo& c : d->Controls()) names.push_back(c.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"registration", "sync", "auto_exposure", "auto_white_balance",
-                                             "exposure", "gain"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"registration", "sync", "auto_exposure", "auto_white_balance", "exposure",
+                                             "gain"}));
   EXPECT_EQ(d->GetControl("auto_exposure"), 1.0);  // the virtual camera's defaults
   EXPECT_EQ(d->GetControl("exposure"), 100.0);
   d->SetControl("auto_exposure", 0);

@@ -23,7 +23,8 @@ namespace {
 std::vector<std::uint8_t> Yuv422Pattern(int width, int height, std::size_t stride) {
   std::vector<std::uint8_t> buf(stride * height, 0xEE);  // padding bytes must not be read as pixels
   for (int r = 0; r < height; ++r)
-    for (int i = 0; i < width * 2; ++i) buf[r * stride + i] = static_cast<std::uint8_t>((r * 37 + i * 11 + (i % 4) * 53) & 0xff);
+    for (int i = 0; i < width * 2; ++i)
+      buf[r * stride + i] = static_cast<std::uint8_t>((r * 37 + i * 11 + (i % 4) * 53) & 0xff);
   return buf;
 }
 
@@ -76,8 +77,14 @@ TEST(Yuv422Decode, AgreesWithOpenCvBt601LimitedRange) {
   const int w = 320, h = 40;
   for (bool uyvy : {false, true}) {
     std::vector<std::uint8_t> src = Yuv422Pattern(w, h, w * 2);
-    for (std::size_t i = uyvy ? 1 : 0; i < src.size(); i += 2) src[i] = static_cast<std::uint8_t>(16 + src[i] * 219 / 255);
-    RawImage raw{src.data(), src.size(), w, h, static_cast<std::size_t>(w * 2), uyvy ? NativeFormat::kUyvy : NativeFormat::kYuyv};
+    for (std::size_t i = uyvy ? 1 : 0; i < src.size(); i += 2)
+      src[i] = static_cast<std::uint8_t>(16 + src[i] * 219 / 255);
+    RawImage raw{src.data(),
+                 src.size(),
+                 w,
+                 h,
+                 static_cast<std::size_t>(w * 2),
+                 uyvy ? NativeFormat::kUyvy : NativeFormat::kYuyv};
     const Frame f = Decode(raw, YuvSpec{}, false, StreamType::kColor);
     cv::Mat cv_rgb;
     cv::cvtColor(cv::Mat(h, w, CV_8UC2, src.data()), cv_rgb, uyvy ? cv::COLOR_YUV2RGB_UYVY : cv::COLOR_YUV2RGB_YUYV);
@@ -106,8 +113,9 @@ cv::Mat Blocks(int w, int h) {
   for (int r = 0; r < h; ++r)
     for (int x = 0; x < w; ++x) {
       const int b = (r / 8) * 7 + (x / 8);
-      img.at<cv::Vec3b>(r, x) = cv::Vec3b(static_cast<std::uint8_t>(b * 53 % 256), static_cast<std::uint8_t>(b * 97 % 256),
-                                          static_cast<std::uint8_t>(b * 31 % 256));
+      img.at<cv::Vec3b>(r, x) =
+          cv::Vec3b(static_cast<std::uint8_t>(b * 53 % 256), static_cast<std::uint8_t>(b * 97 % 256),
+                    static_cast<std::uint8_t>(b * 31 % 256));
     }
   return img;
 }
@@ -181,8 +189,11 @@ TEST(PlainFormats, GreyY16RgbAndBgrAreCopiedExactlyDespiteRowPadding) {
         }
     }
   }
-  EXPECT_EQ(Decode(RawImage{src.data(), src.size(), w, h, stride, NativeFormat::kY16}, YuvSpec{}, false, StreamType::kIr).Mat().type(),
-            CV_16UC1);
+  EXPECT_EQ(
+      Decode(RawImage{src.data(), src.size(), w, h, stride, NativeFormat::kY16}, YuvSpec{}, false, StreamType::kIr)
+          .Mat()
+          .type(),
+      CV_16UC1);
   // A short buffer (a truncated USB transfer) is refused, not read past.
   RawImage short_frame{src.data(), stride * (h - 1) + w, w, h, stride, NativeFormat::kRgb24};
   EXPECT_THROW(Decode(short_frame, YuvSpec{}, false, StreamType::kColor), InvalidArgument);
@@ -192,8 +203,9 @@ TEST(MjpegDecode, DecodesToRgbKeepsRawAndRefusesCorruptOrMissizedFrames) {
   cv::Mat truth(48, 64, CV_8UC3);  // smooth RGB ramps: JPEG keeps them to within a few levels
   for (int r = 0; r < truth.rows; ++r)
     for (int x = 0; x < truth.cols; ++x)
-      truth.at<cv::Vec3b>(r, x) = cv::Vec3b(static_cast<std::uint8_t>(40 + 3 * x), static_cast<std::uint8_t>(200 - 2 * r),
-                                            static_cast<std::uint8_t>(60 + x + r));
+      truth.at<cv::Vec3b>(r, x) =
+          cv::Vec3b(static_cast<std::uint8_t>(40 + 3 * x), static_cast<std::uint8_t>(200 - 2 * r),
+                    static_cast<std::uint8_t>(60 + x + r));
   cv::Mat bgr;
   cv::cvtColor(truth, bgr, cv::COLOR_RGB2BGR);
   std::vector<std::uint8_t> jpeg;

@@ -51,7 +51,8 @@ TEST(Yuv422Kernels, EveryTargetWidthAndLayoutGivesTheDefinitionsBytes) {
       for (bool uyvy : {false, true})
         for (const auto& k : {limited601, full601}) {
           std::vector<std::uint8_t> out(static_cast<std::size_t>(width) * 3 * height + 16, 0xAB);
-          Yuv422ToRgbRows(src.data(), stride, width, 0, height, uyvy, k, out.data(), static_cast<std::size_t>(width) * 3);
+          Yuv422ToRgbRows(src.data(), stride, width, 0, height, uyvy, k, out.data(),
+                          static_cast<std::size_t>(width) * 3);
           const auto want = Reference(src, stride, width, height, uyvy, k);
           ASSERT_TRUE(std::equal(want.begin(), want.end(), out.begin()))
               << hwy::TargetName(target) << " width " << width << (uyvy ? " uyvy" : " yuyv");

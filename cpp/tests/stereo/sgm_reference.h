@@ -23,8 +23,12 @@ namespace stereorig::reference {
 // Sub-pixel offset of disparity d at (x, y): one Gauss-Newton step on 5x3 intensity differences with the
 // symmetric five-point gradient, or NaN without gradient.
 inline float GaussNewtonOffset(const cv::Mat& left, const cv::Mat& right, int x, int y, int d) {
-  auto L = [&](int v, int u) { return static_cast<int>(left.at<uint8_t>(std::clamp(v, 0, left.rows - 1), std::clamp(u, 0, left.cols - 1))); };
-  auto R = [&](int v, int u) { return static_cast<int>(right.at<uint8_t>(std::clamp(v, 0, left.rows - 1), std::clamp(u, 0, left.cols - 1))); };
+  auto L = [&](int v, int u) {
+    return static_cast<int>(left.at<uint8_t>(std::clamp(v, 0, left.rows - 1), std::clamp(u, 0, left.cols - 1)));
+  };
+  auto R = [&](int v, int u) {
+    return static_cast<int>(right.at<uint8_t>(std::clamp(v, 0, left.rows - 1), std::clamp(u, 0, left.cols - 1)));
+  };
   long num = 0, den = 0;
   for (int dy = -1; dy <= 1; ++dy)
     for (int dx = -2; dx <= 2; ++dx) {
@@ -79,8 +83,10 @@ inline cv::Mat ReferenceWinners(const cv::Mat& left, const cv::Mat& right, const
       if (o.subpixel && before != big && after != big) {
         const float gn = GaussNewtonOffset(left, right, x, y, dmin + best);
         const long rise = before + after - 2 * m;
-        if (std::abs(gn) <= 1.f) d += gn;
-        else if (rise > 0) d += 0.5f * static_cast<float>(before - after) / static_cast<float>(rise);
+        if (std::abs(gn) <= 1.f)
+          d += gn;
+        else if (rise > 0)
+          d += 0.5f * static_cast<float>(before - after) / static_cast<float>(rise);
       }
       out.at<float>(y, x) = d;
     }

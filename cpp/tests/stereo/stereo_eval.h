@@ -11,10 +11,10 @@
 namespace stereorig::eval {
 
 struct Scores {
-  double bad1 = 0, bad2 = 0;    // fraction of GT pixels with no value or |d - gt| > 1 (2) px
-  double density = 0;           // fraction of GT pixels with a value
-  double avg_error = 0;         // mean |d - gt| over GT pixels with a value
-  double bad2_valid = 0;        // fraction of GT pixels with a value whose |d - gt| > 2 px
+  double bad1 = 0, bad2 = 0;  // fraction of GT pixels with no value or |d - gt| > 1 (2) px
+  double density = 0;         // fraction of GT pixels with a value
+  double avg_error = 0;       // mean |d - gt| over GT pixels with a value
+  double bad2_valid = 0;      // fraction of GT pixels with a value whose |d - gt| > 2 px
 };
 
 // disparity: CV_32F with NaN invalid; gt: CV_32F in pixels, 0 = unknown.
@@ -82,7 +82,8 @@ inline Pair LoadAloeHalf(const std::string& opencv_data) {
   g.convertTo(g32, CV_32F);
   p.gt.create(p.left.size(), CV_32F);
   for (int y = 0; y < p.gt.rows; ++y)
-    for (int x = 0; x < p.gt.cols; ++x) p.gt.at<float>(y, x) = 0.5f * g32.at<float>(std::min(2 * y, g.rows - 1), std::min(2 * x, g.cols - 1));
+    for (int x = 0; x < p.gt.cols; ++x)
+      p.gt.at<float>(y, x) = 0.5f * g32.at<float>(std::min(2 * y, g.rows - 1), std::min(2 * x, g.cols - 1));
   p.num_disparities = 128;
   return p;
 }

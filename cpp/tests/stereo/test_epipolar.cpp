@@ -65,7 +65,8 @@ TEST(FundamentalSevenPoint, SameSolutionsAsOpenCV) {
       // solutions agree to that precision, and ours fit the matches at least as well.
       EXPECT_LT(best, 1e-3) << "seed " << seed << " solution " << k;
       EXPECT_LT(MaxAlgebraicResidual(ours[k], s.left, s.right), 1e-9);
-      EXPECT_LE(MaxAlgebraicResidual(ours[k], s.left, s.right), MaxAlgebraicResidual(nearest / nearest.norm(), s.left, s.right));
+      EXPECT_LE(MaxAlgebraicResidual(ours[k], s.left, s.right),
+                MaxAlgebraicResidual(nearest / nearest.norm(), s.left, s.right));
       EXPECT_LT(std::abs(ours[k].determinant()), 1e-14);
     }
     if (seed % 2 == 0) {  // noise-free: the true F is one of the solutions
@@ -125,8 +126,8 @@ TEST(FindFundamentalRansac, RobustFBeatsOpenCVRansac) {
     options.seed = seed;
     const FundamentalEstimate ours = FindFundamentalRansac(s.left, s.right, options);
     std::vector<uchar> cv_mask;
-    const Eigen::Matrix3d theirs = FromCv(
-        cv::findFundamentalMat(ToCv(s.left), ToCv(s.right), cv::FM_RANSAC, threshold, 0.99, 10000, cv_mask));
+    const Eigen::Matrix3d theirs =
+        FromCv(cv::findFundamentalMat(ToCv(s.left), ToCv(s.right), cv::FM_RANSAC, threshold, 0.99, 10000, cv_mask));
     int true_inliers = 0, recovered = 0, outliers = 0, false_inliers = 0, both = 0;
     double ours_gt = 0, theirs_gt = 0, ours_both = 0, theirs_both = 0;
     for (std::size_t i = 0; i < s.left.size(); ++i) {
@@ -192,8 +193,9 @@ TEST(Fundamental, DegenerateInputThrows) {
   const auto s = MakeScene(9, 20);
   Points2d few_l(s.left.begin(), s.left.begin() + 7), few_r(s.right.begin(), s.right.begin() + 7);
   EXPECT_THROW(FundamentalEightPoint(few_l, few_r), CalibrationError);
-  EXPECT_THROW(FundamentalSevenPoint(Points2d(few_l.begin(), few_l.begin() + 6), Points2d(few_r.begin(), few_r.begin() + 6)),
-               CalibrationError);
+  EXPECT_THROW(
+      FundamentalSevenPoint(Points2d(few_l.begin(), few_l.begin() + 6), Points2d(few_r.begin(), few_r.begin() + 6)),
+      CalibrationError);
   EXPECT_THROW(FundamentalSevenPoint(s.left, s.right), InvalidArgument);  // 20, not 7
   EXPECT_THROW(FindFundamentalRansac(few_l, few_r), CalibrationError);
   // Unequal sizes, NaN.

@@ -91,8 +91,8 @@ Parity Compare(const StereoRectifyResult& ours, const CvRectification& cv) {
   Parity p;
   const StereoRectification& r = ours.rectification;
   p.rotation = std::max((r.R1 - ToEigen(cv.R1)).cwiseAbs().maxCoeff(), (r.R2 - ToEigen(cv.R2)).cwiseAbs().maxCoeff());
-  p.projection = std::max({RelativeError(r.P1, ToEigen(cv.P1)), RelativeError(r.P2, ToEigen(cv.P2)),
-                           RelativeError(r.Q, ToEigen(cv.Q))});
+  p.projection = std::max(
+      {RelativeError(r.P1, ToEigen(cv.P1)), RelativeError(r.P2, ToEigen(cv.P2)), RelativeError(r.Q, ToEigen(cv.Q))});
   p.roi_mismatch = (ours.roi1 != FromCv(cv.roi1)) + (ours.roi2 != FromCv(cv.roi2));
   return p;
 }
@@ -125,8 +125,7 @@ TEST(StereoRectify, MatchesOpenCVOnSyntheticRigs) {
                   MakeCamera(ModelId::kPlumbBob, 531.2, 529.8, 322.4, 241.7, {-0.09, 0.03, 0.0011, -0.0007, 0.0}, w, h),
                   MakeCamera(ModelId::kPlumbBob, 545.0, 543.0, 330.5, 250.5, {-0.07, 0.01, 0.0, 0.0, 0.0}, w, h),
                   Rigid3d(EulerToMatrix(-0.02, 0.015, 0.03), Eigen::Vector3d(0.005, -0.1, 0.002))});
-  rigs.push_back({"horizontal pinhole, no rotation",
-                  MakeCamera(ModelId::kPinhole, 500, 500, 319.5, 239.5, {}, w, h),
+  rigs.push_back({"horizontal pinhole, no rotation", MakeCamera(ModelId::kPinhole, 500, 500, 319.5, 239.5, {}, w, h),
                   MakeCamera(ModelId::kPinhole, 500, 500, 319.5, 239.5, {}, w, h),
                   Rigid3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-0.1, 0, 0)), true});
   Parity worst;
@@ -150,8 +149,8 @@ TEST(StereoRectify, MatchesOpenCVOnSyntheticRigs) {
           if (rig.knife_edge) {
             // No lens, no rotation: inner box == outer box with every edge on an integer pixel, where OpenCV's
             // float32 rectangles round either way; ours are the exact answer (alpha 1: the whole image).
-            for (const auto& pair : {std::make_pair(ours.roi1, FromCv(theirs.roi1)),
-                                     std::make_pair(ours.roi2, FromCv(theirs.roi2))}) {
+            for (const auto& pair :
+                 {std::make_pair(ours.roi1, FromCv(theirs.roi1)), std::make_pair(ours.roi2, FromCv(theirs.roi2))}) {
               EXPECT_LE(std::abs(pair.first.x - pair.second.x), 1);
               EXPECT_LE(std::abs(pair.first.width - pair.second.width), 1);
               EXPECT_LE(std::abs(pair.first.height - pair.second.height), 1);
@@ -373,12 +372,11 @@ DocCalibration CalibrateLikeStereoCalibSample(const DocSet& s, int window) {
   c.K1 = cv::initCameraMatrix2D(s.object, s.left(window), s.size, 0);
   c.K2 = cv::initCameraMatrix2D(s.object, s.right(window), s.size, 0);
   cv::Mat E, F;
-  c.rms = cv::stereoCalibrate(
-      s.object, s.left(window), s.right(window), c.K1, c.D1, c.K2, c.D2, s.size, c.R, c.T, E, F,
-      cv::CALIB_FIX_ASPECT_RATIO + cv::CALIB_ZERO_TANGENT_DIST + cv::CALIB_USE_INTRINSIC_GUESS +
-          cv::CALIB_SAME_FOCAL_LENGTH + cv::CALIB_RATIONAL_MODEL + cv::CALIB_FIX_K3 + cv::CALIB_FIX_K4 +
-          cv::CALIB_FIX_K5,
-      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-5));
+  c.rms = cv::stereoCalibrate(s.object, s.left(window), s.right(window), c.K1, c.D1, c.K2, c.D2, s.size, c.R, c.T, E, F,
+                              cv::CALIB_FIX_ASPECT_RATIO + cv::CALIB_ZERO_TANGENT_DIST + cv::CALIB_USE_INTRINSIC_GUESS +
+                                  cv::CALIB_SAME_FOCAL_LENGTH + cv::CALIB_RATIONAL_MODEL + cv::CALIB_FIX_K3 +
+                                  cv::CALIB_FIX_K4 + cv::CALIB_FIX_K5,
+                              cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-5));
   return c;
 }
 
@@ -432,8 +430,7 @@ RigCamera DocCamera(const cv::Mat& K, const cv::Mat& D, cv::Size size) {
   EXPECT_GE(d.size(), 8);
   for (Eigen::Index i = 8; i < d.size(); ++i) EXPECT_EQ(d(0, i), 0.0);
   std::vector<double> dist(d.data(), d.data() + std::min<Eigen::Index>(8, d.size()));
-  RigCamera c{CameraModel::FromK(ModelId::kRationalPolynomial, k, dist, size.width, size.height), K.clone(),
-              D.clone()};
+  RigCamera c{CameraModel::FromK(ModelId::kRationalPolynomial, k, dist, size.width, size.height), K.clone(), D.clone()};
   return c;
 }
 
@@ -495,8 +492,8 @@ TEST(StereoRectify, OpenCVDocSetJudgedIndependently) {
       const VerticalDisparity vc = Judge(s, c, theirs.R1, theirs.P1, theirs.R2, theirs.P2);
       const Parity p = Compare(ours, theirs);
       std::cout << std::setprecision(5) << "[opencv-doc judgement alpha " << alpha << "] vertical disparity: ours "
-                << "per-pair mean RMS " << vo.mean_rms << ", RMS " << vo.rms << ", max " << vo.max
-                << " px | OpenCV " << vc.mean_rms << ", " << vc.rms << ", " << vc.max << " px"
+                << "per-pair mean RMS " << vo.mean_rms << ", RMS " << vo.rms << ", max " << vo.max << " px | OpenCV "
+                << vc.mean_rms << ", " << vc.rms << ", " << vc.max << " px"
                 << " | P1 P2 Q max relative diff " << p.projection << ", R max |diff| " << p.rotation << ", ROIs "
                 << ours.roi1 << ours.roi2 << " vs " << theirs.roi1 << theirs.roi2 << "\n";
       // Same calibration, same rectification: the same judgement.

@@ -57,8 +57,8 @@ cv::Mat To8U(const cv::Mat& f) {
     if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) {
       for (int x = 0; x < a.cols; ++x)
         if (std::memcmp(&a.at<float>(y, x), &b.at<float>(y, x), 4) != 0)
-          return ::testing::AssertionFailure() << "first difference at (" << x << ", " << y << "): " << a.at<float>(y, x)
-                                               << " vs " << b.at<float>(y, x);
+          return ::testing::AssertionFailure() << "first difference at (" << x << ", " << y
+                                               << "): " << a.at<float>(y, x) << " vs " << b.at<float>(y, x);
     }
   return ::testing::AssertionSuccess();
 }
@@ -104,8 +104,8 @@ TEST(StereoSGM, MatchesScalarReferenceExactly) {
     double lr, uniq;
   };
   const std::vector<Case> cases = {
-      {41, 23, 0, 16, 8, 9, 7, 0, 10, true, 1.0, 0.05},  {37, 19, -3, 13, 4, 5, 5, 0, 0, true, 1.0, 0.05},
-      {50, 20, 2, 21, 5, 9, 7, 16, 0, true, 0.0, 0.1},   {33, 17, -20, 9, 8, 3, 3, 8, 20, false, -1.0, 0.0},
+      {41, 23, 0, 16, 8, 9, 7, 0, 10, true, 1.0, 0.05}, {37, 19, -3, 13, 4, 5, 5, 0, 0, true, 1.0, 0.05},
+      {50, 20, 2, 21, 5, 9, 7, 16, 0, true, 0.0, 0.1},  {33, 17, -20, 9, 8, 3, 3, 8, 20, false, -1.0, 0.0},
       {29, 15, 5, 40, 8, 7, 5, 0, 5, true, 2.0, 0.02},  // more disparities than a band of pixels can use
   };
   unsigned seed = 1;
@@ -177,9 +177,9 @@ TEST(StereoBlockMatcher, MatchesScalarReferenceExactly) {
     double lr, uniq;
   };
   const std::vector<Case> cases = {
-      {41, 23, 0, 16, 9, 1, true, 1.0, 0.05},  {37, 19, -3, 13, 5, 2, true, 1.0, 0.05},
-      {50, 20, 2, 21, 3, 3, true, 0.0, 0.1},   {33, 17, -20, 9, 15, 1, false, -1.0, 0.0},
-      {29, 15, 5, 40, 7, 2, true, 2.0, 0.02},  // more disparities than a band of pixels can use
+      {41, 23, 0, 16, 9, 1, true, 1.0, 0.05},   {37, 19, -3, 13, 5, 2, true, 1.0, 0.05},
+      {50, 20, 2, 21, 3, 3, true, 0.0, 0.1},    {33, 17, -20, 9, 15, 1, false, -1.0, 0.0},
+      {29, 15, 5, 40, 7, 2, true, 2.0, 0.02},    // more disparities than a band of pixels can use
       {70, 40, -36, 82, 9, 2, true, 1.0, 0.05},  // the speckle decoder's range: negative and positive
   };
   unsigned seed = 11;
@@ -265,7 +265,8 @@ PairScores ScorePair(const eval::Pair& p) {
   o.fill = false;
   s.ours_nofill = eval::Score(StereoSGM(o).Compute(gl, gr), p.gt);
   // OpenCV's StereoSGBM, 3-way mode, the usual settings for grey input with block size 3.
-  auto sgbm = cv::StereoSGBM::create(0, p.num_disparities, 3, 72, 288, 1, 63, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+  auto sgbm =
+      cv::StereoSGBM::create(0, p.num_disparities, 3, 72, 288, 1, 63, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
   cv::Mat f;
   sgbm->compute(gl, gr, f);
   cv::Mat d(f.size(), CV_32F);

@@ -26,8 +26,10 @@ cv::Mat RandomDisparity(int w, int h, unsigned seed) {
     for (int x = 0; x < w; ++x) {
       float v = coarse[static_cast<size_t>((y / cell) * (w / cell + 1) + x / cell)];
       const unsigned r = gen() % 100;
-      if (r < 10) v = std::numeric_limits<float>::quiet_NaN();
-      else if (r < 20) v += static_cast<float>(gen() % 3);  // steps of 0..2: joined or not with range 1
+      if (r < 10)
+        v = std::numeric_limits<float>::quiet_NaN();
+      else if (r < 20)
+        v += static_cast<float>(gen() % 3);  // steps of 0..2: joined or not with range 1
       d.at<float>(y, x) = v;
     }
   return d;

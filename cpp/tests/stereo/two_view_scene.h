@@ -46,7 +46,8 @@ inline TwoViewScene MakeScene(unsigned seed, int n, double noise_px = 0.0, doubl
   std::normal_distribution<double> noise(0.0, noise_px > 0 ? noise_px : 1.0);
   TwoViewScene s;
   s.K_left << 800, 0, 320.5, 0, 790, 241.2, 0, 0, 1;
-  s.K_right = same_K ? s.K_left : Eigen::Matrix3d((Eigen::Matrix3d() << 760, 0, 330.1, 0, 765, 248.7, 0, 0, 1).finished());
+  s.K_right =
+      same_K ? s.K_left : Eigen::Matrix3d((Eigen::Matrix3d() << 760, 0, 330.1, 0, 765, 248.7, 0, 0, 1).finished());
   s.right_from_left.R = Eigen::AngleAxisd(0.12, Eigen::Vector3d(0.2, -1.0, 0.15).normalized()).toRotationMatrix();
   s.right_from_left.t = Eigen::Vector3d(-0.9, 0.05, 0.12);
   auto inside = [](const Eigen::Vector2d& p) { return p.x() >= 0 && p.x() < 640 && p.y() >= 0 && p.y() < 480; };

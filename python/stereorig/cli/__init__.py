@@ -1,4 +1,5 @@
 """The ``stereorig`` command line: ``stereorig info|convert|undistort`` (see :mod:`stereorig.cli.main`)."""
+
 from __future__ import annotations
 
 from stereorig.cli.main import main

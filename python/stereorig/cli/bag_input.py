@@ -6,6 +6,7 @@ view: ``--min-motion PX`` (stereorig.ros.views; 0 keeps every frame with a board
 frames are paired by header stamp within ``--max-skew`` (stereorig.ros.pairing). ROS is imported only here,
 and only when --bag is given, so the rest of the command line works without it.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,14 +39,24 @@ def add_bag_arguments(p: argparse.ArgumentParser, stereo: bool) -> None:
     if stereo:
         p.add_argument("--left-topic", metavar="T", help="with --bag: the left camera's sensor_msgs/Image topic")
         p.add_argument("--right-topic", metavar="T", help="with --bag: the right camera's sensor_msgs/Image topic")
-        p.add_argument("--max-skew", type=non_negative, default=MAX_SKEW, metavar="S",
-                       help=f"with --bag: pair left and right frames whose header stamps are at most S seconds "
-                            f"apart (default {MAX_SKEW:g})")
+        p.add_argument(
+            "--max-skew",
+            type=non_negative,
+            default=MAX_SKEW,
+            metavar="S",
+            help=f"with --bag: pair left and right frames whose header stamps are at most S seconds "
+            f"apart (default {MAX_SKEW:g})",
+        )
     else:
         p.add_argument("--topic", metavar="T", help="with --bag: the camera's sensor_msgs/Image topic")
-    p.add_argument("--min-motion", type=non_negative, default=MIN_MOTION, metavar="PX",
-                   help=f"with --bag: keep a frame only when its board corners moved PX pixels on average from every "
-                        f"view kept so far (default {MIN_MOTION:g}; 0 keeps every frame with the board)")
+    p.add_argument(
+        "--min-motion",
+        type=non_negative,
+        default=MIN_MOTION,
+        metavar="PX",
+        help=f"with --bag: keep a frame only when its board corners moved PX pixels on average from every "
+        f"view kept so far (default {MIN_MOTION:g}; 0 keeps every frame with the board)",
+    )
 
 
 @dataclass
@@ -91,13 +102,16 @@ def _frames(bag: Any, topic: str, option: str, wanted: List[int]) -> List[Any]:
 def _select(frames: List[List[Any]], target: Any, args: argparse.Namespace) -> BagViews:
     from stereorig.ros.views import select_views
 
-    selection = select_views([[f.image for f in side] for side in frames], target, args.min_motion,
-                               getattr(args, "threads", 0))
+    selection = select_views(
+        [[f.image for f in side] for side in frames], target, args.min_motion, getattr(args, "threads", 0)
+    )
     print(f"bag {args.bag}: {selection.summary(len(frames[0]), args.min_motion)}")
     if not selection.kept:
         raise CliError(f"--bag: none of the {len(frames[0])} frames read shows the board: check --size and the topic")
-    return BagViews([[side[i].image for i in selection.kept] for side in frames],
-                    [[side[i].label for i in selection.kept] for side in frames])
+    return BagViews(
+        [[side[i].image for i in selection.kept] for side in frames],
+        [[side[i].label for i in selection.kept] for side in frames],
+    )
 
 
 def mono_views(args: argparse.Namespace, target: Any) -> BagViews:
@@ -109,7 +123,7 @@ def mono_views(args: argparse.Namespace, target: Any) -> BagViews:
         stamps = sorted(set(_stamps(bag, args.topic, "--topic")))
         if not stamps:
             raise CliError(f"--topic: {args.topic!r} has no messages in {args.bag}")
-        frames = _frames(bag, args.topic, "--topic", stamps[::args.every])
+        frames = _frames(bag, args.topic, "--topic", stamps[:: args.every])
     return _select([frames], target, args)
 
 
@@ -127,17 +141,21 @@ def stereo_views(args: argparse.Namespace, target: Any) -> BagViews:
         pairing = pair_by_stamp(left, right, args.max_skew)
         print(f"bag {args.bag}: {pairing.summary()} (max skew {1e3 * args.max_skew:g} ms)")
         if not pairing.pairs:
-            raise CliError(f"--max-skew: no frame of {args.left_topic} ({len(set(left))}) has one of "
-                           f"{args.right_topic} ({len(set(right))}) within {1e3 * args.max_skew:g} ms"
-                           f"{closest(left, right)}")
-        pairs = pairing.pairs[::args.every]
-        frames = [_frames(bag, args.left_topic, "--left-topic", [a for a, _ in pairs]),
-                  _frames(bag, args.right_topic, "--right-topic", [b for _, b in pairs])]
+            raise CliError(
+                f"--max-skew: no frame of {args.left_topic} ({len(set(left))}) has one of "
+                f"{args.right_topic} ({len(set(right))}) within {1e3 * args.max_skew:g} ms"
+                f"{closest(left, right)}"
+            )
+        pairs = pairing.pairs[:: args.every]
+        frames = [
+            _frames(bag, args.left_topic, "--left-topic", [a for a, _ in pairs]),
+            _frames(bag, args.right_topic, "--right-topic", [b for _, b in pairs]),
+        ]
     return _select(frames, target, args)
 
 
 def closest(left: List[int], right: List[int]) -> str:
-    """", the closest are 40.000 ms apart" (or nothing when a side is empty)."""
+    """ ", the closest are 40.000 ms apart" (or nothing when a side is empty)."""
     if not left or not right:
         return ""
     ordered = np.sort(np.asarray(right, dtype=np.int64))

@@ -7,6 +7,7 @@ Detects the board in every IMAGE (in parallel; images without a board are listed
 Zhang's start and Levenberg-Marquardt, prints a summary (RMS, worst views flagged, standard deviations,
 coverage), writes the camera file (--format ros | opencv | kalibr), and optionally a JSON report and PNG plots.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -63,15 +64,32 @@ def robust(text: str) -> str:
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``calibrate``."""
     p = commands.add_parser(
-        "calibrate", help="calibrate a camera from chessboard or ChArUco images",
-        description="Detects the board in every IMAGE, calibrates, prints a summary and writes the camera file.")
-    p.add_argument("images", nargs="*", metavar="IMAGE",
-                   help="pictures of the board, or recording folders (stereorig record) whose colour frames are used")
-    p.add_argument("--every", type=int, default=1, metavar="N",
-                   help="from recordings or a bag, use every N-th frame (default 1: all)")
+        "calibrate",
+        help="calibrate a camera from chessboard or ChArUco images",
+        description="Detects the board in every IMAGE, calibrates, prints a summary and writes the camera file.",
+    )
+    p.add_argument(
+        "images",
+        nargs="*",
+        metavar="IMAGE",
+        help="pictures of the board, or recording folders (stereorig record) whose colour frames are used",
+    )
+    p.add_argument(
+        "--every",
+        type=int,
+        default=1,
+        metavar="N",
+        help="from recordings or a bag, use every N-th frame (default 1: all)",
+    )
     add_bag_arguments(p, stereo=False)
-    p.add_argument("--size", "-s", type=board_size, required=True, metavar="COLSxROWS",
-                   help="chessboard: inner corners (9x6); charuco: squares (5x7)")
+    p.add_argument(
+        "--size",
+        "-s",
+        type=board_size,
+        required=True,
+        metavar="COLSxROWS",
+        help="chessboard: inner corners (9x6); charuco: squares (5x7)",
+    )
     p.add_argument("--square", "-q", type=positive, required=True, metavar="M", help="square side in metres")
     p.add_argument("--pattern", choices=("chessboard", "charuco"), default="chessboard")
     p.add_argument("--marker", type=positive, metavar="M", help="charuco: marker side in metres (default 0.7 square)")
@@ -80,17 +98,42 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p.add_argument("--fix-principal-point", action="store_true", help="hold cx, cy at the image centre")
     p.add_argument("--fix-aspect-ratio", action="store_true", help="hold fx / fy at 1")
     p.add_argument("--zero-tangent-dist", action="store_true", help="hold p1 = p2 = 0")
-    p.add_argument("-k", "--radial", type=int, default=None, metavar="N",
-                   help="number of radial coefficients to estimate (ROS's -k; default: all of the model's)")
-    p.add_argument("--fix", action="append", default=[], metavar="NAME",
-                   help="hold one parameter (fx, fy, cx, cy, k1, ...) at its initial value; repeatable")
-    p.add_argument("--robust", type=robust, default=None, metavar="LOSS[:PX]",
-                   help="robust loss: huber:1.0 or cauchy:0.5 (scale in pixels)")
-    p.add_argument("--reject-outliers", type=positive, default=None, metavar="K",
-                   help="drop corners beyond K sigma and re-solve (each is reported)")
+    p.add_argument(
+        "-k",
+        "--radial",
+        type=int,
+        default=None,
+        metavar="N",
+        help="number of radial coefficients to estimate (ROS's -k; default: all of the model's)",
+    )
+    p.add_argument(
+        "--fix",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="hold one parameter (fx, fy, cx, cy, k1, ...) at its initial value; repeatable",
+    )
+    p.add_argument(
+        "--robust",
+        type=robust,
+        default=None,
+        metavar="LOSS[:PX]",
+        help="robust loss: huber:1.0 or cauchy:0.5 (scale in pixels)",
+    )
+    p.add_argument(
+        "--reject-outliers",
+        type=positive,
+        default=None,
+        metavar="K",
+        help="drop corners beyond K sigma and re-solve (each is reported)",
+    )
     p.add_argument("-o", "--out", required=True, metavar="FILE", help="camera file to write")
-    p.add_argument("--format", choices=("ros", "opencv", "kalibr"), default=None,
-                   help="file format (default: opencv for .xml/.json, else ros)")
+    p.add_argument(
+        "--format",
+        choices=("ros", "opencv", "kalibr"),
+        default=None,
+        help="file format (default: opencv for .xml/.json, else ros)",
+    )
     p.add_argument("--name", default="camera", help="camera name stored in the file (default 'camera')")
     p.add_argument("--report", metavar="FILE", help="write a JSON report (rms, per_view_rms, rejected, std, ...)")
     p.add_argument("--plots", metavar="DIR", help="write PNG plots (needs matplotlib: pip install stereorig[plots])")
@@ -125,14 +168,21 @@ def run(args: argparse.Namespace) -> int:
         images = [require_file(p) for p in expand_images(args.images, args.every)]
         labels = images
     options: Dict[str, Any] = dict(
-        fix_principal_point=args.fix_principal_point, fix_aspect_ratio=args.fix_aspect_ratio,
-        zero_tangent_dist=args.zero_tangent_dist, num_radial=args.radial, fixed=args.fix, robust=args.robust,
-        reject_outliers=args.reject_outliers)
+        fix_principal_point=args.fix_principal_point,
+        fix_aspect_ratio=args.fix_aspect_ratio,
+        zero_tangent_dist=args.zero_tangent_dist,
+        num_radial=args.radial,
+        fixed=args.fix,
+        robust=args.robust,
+        reject_outliers=args.reject_outliers,
+    )
     model = "equidistant" if args.model == "fisheye" else args.model
     with Progress(len(images)) as bar:
+
         def progress(done: int, total: int, name: str) -> None:
             while bar.done < done:
                 bar.step(f"detecting {os.path.basename(name)}")
+
         result = stereorig.calibrate(images, target, model, threads=args.threads, progress=progress, **options)
         bar.clear()
     name_views(result, labels)
@@ -151,6 +201,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plots:
         try:
             from stereorig.plots import save_calibration_plots
+
             written = save_calibration_plots(result, args.plots)
         except ImportError as e:
             raise CliError(str(e)) from None
@@ -193,8 +244,10 @@ def summary(result: CameraCalibration) -> str:
     lines: List[str] = []
     cam = result.camera
     n_corners = sum(len(p) for p in result.image_points)
-    lines.append(f"model {cam.model}, {result.image_size[0]}x{result.image_size[1]}, {len(result.image_points)} views, "
-                 f"{n_corners} corners, {len(result.rejected)} rejected")
+    lines.append(
+        f"model {cam.model}, {result.image_size[0]}x{result.image_size[1]}, {len(result.image_points)} views, "
+        f"{n_corners} corners, {len(result.rejected)} rejected"
+    )
     lines.append(f"RMS reprojection error: {result.rms:.4f} px")
     lines.append("")
     lines.append(f"{'parameter':<10} {'value':>14} {'std':>12}")
@@ -216,8 +269,9 @@ def summary(result: CameraCalibration) -> str:
         lines.append("coverage (ROS): " + "  ".join(f"{k} {v:.2f}" for k, v in cov.items()))
     w, h = result.image_size
     u = result.projection_uncertainty(np.array([[(w - 1) / 2, (h - 1) / 2], [0, (h - 1) / 2], [0, 0]]))
-    lines.append(f"projection uncertainty (1 sigma): centre {u[0]:.3f} px, left edge {u[1]:.3f} px, "
-                 f"corner {u[2]:.3f} px")
+    lines.append(
+        f"projection uncertainty (1 sigma): centre {u[0]:.3f} px, left edge {u[1]:.3f} px, corner {u[2]:.3f} px"
+    )
     return "\n".join(lines)
 
 
@@ -228,4 +282,4 @@ def _display_names(names: List[str]) -> List[str]:
 
 
 def _short(text: str, width: int) -> str:
-    return text if len(text) <= width else "..." + text[-(width - 3):]
+    return text if len(text) <= width else "..." + text[-(width - 3) :]

@@ -7,6 +7,7 @@ camera too (cam0.yaml). ROS has no place for the poses between cameras: a stereo
 input has one, is written as each camera's R and P (R1 P1, R2 P2: what ROS stereo drivers publish), unless
 the camera has its own; a note on stderr says what is left out.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,10 +25,13 @@ FORMATS = ("ros", "opencv", "kalibr")
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``convert``."""
-    p = commands.add_parser("convert", help="convert a calibration file to another format",
-                            description="Reads IN (any supported format) and writes OUT in --format. A ROS file "
-                                        "holds one camera: for several, give an existing directory as OUT "
-                                        "(it receives cam0.yaml, cam1.yaml, ...).")
+    p = commands.add_parser(
+        "convert",
+        help="convert a calibration file to another format",
+        description="Reads IN (any supported format) and writes OUT in --format. A ROS file "
+        "holds one camera: for several, give an existing directory as OUT "
+        "(it receives cam0.yaml, cam1.yaml, ...).",
+    )
     p.add_argument("input", metavar="IN", help="calibration file to read")
     p.add_argument("output", metavar="OUT", help="file to write (for ROS and several cameras: a directory)")
     p.add_argument("--format", "-f", required=True, choices=FORMATS, help="format of OUT")
@@ -52,8 +56,10 @@ def convert(calib: stereorig.Calibration, output: str, format: str) -> List[str]
         raise CliError("the input holds no camera (only extrinsics?): a ROS camera_info file needs one")
     if not os.path.isdir(output):
         if len(cameras) > 1:
-            raise CliError(f"{output}: not a directory: the input has {len(cameras)} cameras and a ROS "
-                           "camera_info file holds one; give an existing directory to write one file per camera")
+            raise CliError(
+                f"{output}: not a directory: the input has {len(cameras)} cameras and a ROS "
+                "camera_info file holds one; give an existing directory to write one file per camera"
+            )
         stereorig.save_camera(cameras[0], output, "ros")
         return [output]
     rect = calib.rectification if len(cameras) == 2 else None
@@ -68,8 +74,9 @@ def convert(calib: stereorig.Calibration, output: str, format: str) -> List[str]
     return written
 
 
-def with_rectification(cam: stereorig.CameraModel, rect: Optional[stereorig.StereoRectification],
-                       index: int) -> stereorig.CameraModel:
+def with_rectification(
+    cam: stereorig.CameraModel, rect: Optional[stereorig.StereoRectification], index: int
+) -> stereorig.CameraModel:
     """``cam`` with R, P = R1, P1 (index 0) or R2, P2 (index 1) of ``rect`` if its own R and P are default."""
     default = np.array_equal(cam.R, np.eye(3)) and np.array_equal(cam.P, np.hstack([cam.K, np.zeros((3, 1))]))
     if rect is None or not default:

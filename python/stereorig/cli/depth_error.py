@@ -7,6 +7,7 @@ baseline B (m); with --rig, also sigma_Z of a calibrated stereo rig (f and B fro
 matcher's sigma_d from --rig-sigma-d). Prints the same numbers as a table at a few distances. Needs matplotlib
 for the plot (``pip install stereorig[plots]``); -o is optional when only the table is wanted.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,20 +23,43 @@ from stereorig.depth import DEFAULT_STEREO_SIGMA_D, rig_error_model
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``depth-error``."""
-    p = commands.add_parser("depth-error", help="plot depth error against distance (sensor and stereo rig)",
-                            description="Random error and quantization step of depth against distance for a "
-                                        "triangulating depth sensor, optionally beside a calibrated stereo rig.")
+    p = commands.add_parser(
+        "depth-error",
+        help="plot depth error against distance (sensor and stereo rig)",
+        description="Random error and quantization step of depth against distance for a "
+        "triangulating depth sensor, optionally beside a calibrated stereo rig.",
+    )
     p.add_argument("--focal", type=positive, required=True, metavar="F", help="focal length in pixels (Kinect: 580)")
     p.add_argument("--baseline", type=positive, required=True, metavar="B", help="baseline in metres (Kinect: 0.075)")
-    p.add_argument("--sigma-d", type=non_negative, default=0.07, metavar="S",
-                   help="disparity noise in pixels (default 0.07: ~4 cm at 5 m with Kinect geometry)")
-    p.add_argument("--step", type=non_negative, default=0.125, metavar="Q",
-                   help="disparity quantization step in pixels (default 1/8, the Kinect's; 0 = none)")
+    p.add_argument(
+        "--sigma-d",
+        type=non_negative,
+        default=0.07,
+        metavar="S",
+        help="disparity noise in pixels (default 0.07: ~4 cm at 5 m with Kinect geometry)",
+    )
+    p.add_argument(
+        "--step",
+        type=non_negative,
+        default=0.125,
+        metavar="Q",
+        help="disparity quantization step in pixels (default 1/8, the Kinect's; 0 = none)",
+    )
     p.add_argument("--rig", metavar="CALIB", help="stereo calibration file (two cameras, rectification optional)")
-    p.add_argument("--rig-sigma-d", type=non_negative, default=DEFAULT_STEREO_SIGMA_D, metavar="S",
-                   help=f"the rig's matcher disparity noise in pixels (default {DEFAULT_STEREO_SIGMA_D})")
-    p.add_argument("--range", type=distance_range, default=(0.5, 5.0), metavar="NEAR:FAR",
-                   help="distances in metres (default 0.5:5)")
+    p.add_argument(
+        "--rig-sigma-d",
+        type=non_negative,
+        default=DEFAULT_STEREO_SIGMA_D,
+        metavar="S",
+        help=f"the rig's matcher disparity noise in pixels (default {DEFAULT_STEREO_SIGMA_D})",
+    )
+    p.add_argument(
+        "--range",
+        type=distance_range,
+        default=(0.5, 5.0),
+        metavar="NEAR:FAR",
+        help="distances in metres (default 0.5:5)",
+    )
     p.add_argument("-o", "--out", metavar="PNG", help="plot file (.png)")
     p.set_defaults(func=run)
 
@@ -75,15 +99,27 @@ def curves(args: argparse.Namespace) -> Tuple[np.ndarray, List[Tuple[str, np.nda
     """(distances, [(label, values in metres, line style)]) of everything drawn."""
     z = np.linspace(args.range[0], args.range[1], 200)
     sensor = stereorig.DepthErrorModel(args.focal, args.baseline, args.sigma_d, args.step)
-    lines = [(f"sensor sigma_Z (f {args.focal:g} px, b {args.baseline * 100:g} cm, sigma_d {args.sigma_d:g} px)",
-              np.asarray(sensor.sigma(z)), "-")]
+    lines = [
+        (
+            f"sensor sigma_Z (f {args.focal:g} px, b {args.baseline * 100:g} cm, sigma_d {args.sigma_d:g} px)",
+            np.asarray(sensor.sigma(z)),
+            "-",
+        )
+    ]
     if args.step > 0:
-        lines.append((f"sensor quantization step ({args.step:g} px disparity)", np.asarray(sensor.quantization_step(z)),
-                      "--"))
+        lines.append(
+            (f"sensor quantization step ({args.step:g} px disparity)", np.asarray(sensor.quantization_step(z)), "--")
+        )
     if args.rig:
         rig = rig_error_model(require_file(args.rig), args.rig_sigma_d)
-        lines.append((f"stereo rig sigma_Z (f {rig.focal_px:.0f} px, B {rig.baseline * 100:.1f} cm, "
-                      f"sigma_d {args.rig_sigma_d:g} px)", np.asarray(rig.sigma(z)), "-"))
+        lines.append(
+            (
+                f"stereo rig sigma_Z (f {rig.focal_px:.0f} px, B {rig.baseline * 100:.1f} cm, "
+                f"sigma_d {args.rig_sigma_d:g} px)",
+                np.asarray(rig.sigma(z)),
+                "-",
+            )
+        )
     return z, lines
 
 

@@ -1,4 +1,5 @@
 """``stereorig devices [--json]``: every backend of this build, and every device present with its modes."""
+
 from __future__ import annotations
 
 import argparse
@@ -11,9 +12,11 @@ from stereorig.cli.errors import Parser
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``devices``."""
-    p = commands.add_parser("devices", help="list cameras and their stream modes",
-                            description="Lists the device backends of this build and every device present, "
-                                        "with its streams and modes.")
+    p = commands.add_parser(
+        "devices",
+        help="list cameras and their stream modes",
+        description="Lists the device backends of this build and every device present, with its streams and modes.",
+    )
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
 
@@ -21,9 +24,15 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
 def describe_device(info: "stereorig.DeviceInfo") -> Dict[str, Any]:
     """A device as plain data (the --json form)."""
     return {
-        "uri": info.uri, "backend": info.backend, "name": info.name, "vendor": info.vendor, "serial": info.serial,
-        "streams": {name: [{"width": m.width, "height": m.height, "fps": m.fps, "format": m.format}
-                           for m in s.modes] for name, s in info.streams.items()},
+        "uri": info.uri,
+        "backend": info.backend,
+        "name": info.name,
+        "vendor": info.vendor,
+        "serial": info.serial,
+        "streams": {
+            name: [{"width": m.width, "height": m.height, "fps": m.fps, "format": m.format} for m in s.modes]
+            for name, s in info.streams.items()
+        },
     }
 
 
@@ -32,9 +41,15 @@ def run(args: argparse.Namespace) -> int:
     backends = stereorig.device_backends()
     devices = stereorig.list_devices()
     if args.json:
-        print(json.dumps({"backends": [{"scheme": b.scheme, "available": b.available, "detail": b.detail}
-                                       for b in backends],
-                          "devices": [describe_device(d) for d in devices]}, indent=2))
+        print(
+            json.dumps(
+                {
+                    "backends": [{"scheme": b.scheme, "available": b.available, "detail": b.detail} for b in backends],
+                    "devices": [describe_device(d) for d in devices],
+                },
+                indent=2,
+            )
+        )
         return 0
     for b in backends:
         print(f"{b.scheme + '://':12s} {'available' if b.available else 'missing  '}  {b.detail}")

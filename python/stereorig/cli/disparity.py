@@ -7,6 +7,7 @@ is none) goes to -o as PFM (or any float format OpenCV writes: .tif, .exr); --pn
 (near warm, far cool, no value black). --cloud reprojects the disparity with the calibration's Q into a coloured
 binary PLY (metres when the calibration's baseline is in metres).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,14 +27,22 @@ Image = npt.NDArray[np.generic]
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``disparity``."""
-    p = commands.add_parser("disparity", help="dense disparity (and a point cloud) of a stereo pair",
-                            description="Semi-global matching of LEFT and RIGHT into a float disparity map.")
+    p = commands.add_parser(
+        "disparity",
+        help="dense disparity (and a point cloud) of a stereo pair",
+        description="Semi-global matching of LEFT and RIGHT into a float disparity map.",
+    )
     p.add_argument("left", metavar="LEFT", help="left image")
     p.add_argument("right", metavar="RIGHT", help="right image")
     p.add_argument("-o", "--out", required=True, metavar="FILE", help="disparity output (.pfm, .tif or .exr)")
     p.add_argument("--png", metavar="FILE", help="also write a colour-mapped PNG of the disparity")
-    p.add_argument("--num-disparities", type=positive_int, default=64, metavar="N",
-                   help="number of disparities searched (default 64)")
+    p.add_argument(
+        "--num-disparities",
+        type=positive_int,
+        default=64,
+        metavar="N",
+        help="number of disparities searched (default 64)",
+    )
     p.add_argument("--min-disparity", type=int, default=0, metavar="M", help="smallest disparity (default 0)")
     p.add_argument("--paths", type=int, choices=(4, 5, 8), default=8, help="SGM aggregation paths (default 8)")
     p.add_argument("--block-matcher", action="store_true", help="use the SAD block matcher instead of SGM")
@@ -98,8 +107,10 @@ def rectify_pair(calib_path: str, left: Image, right: Image) -> Tuple[Image, Ima
     if rect is None:
         raise CliError(f"{calib_path}: has no stereo rectification (R1 R2 P1 P2 Q)")
     out = []
-    for cam, image, R, P, name in ((cal.cameras[0], left, rect.R1, rect.P1, "LEFT"),
-                                   (cal.cameras[1], right, rect.R2, rect.P2, "RIGHT")):
+    for cam, image, R, P, name in (
+        (cal.cameras[0], left, rect.R1, rect.P1, "LEFT"),
+        (cal.cameras[1], right, rect.R2, rect.P2, "RIGHT"),
+    ):
         h, w = image.shape[:2]
         if (w, h) != tuple(cam.size):
             raise CliError(f"{name}: image is {w} x {h} but the calibration's camera is {cam.size[0]} x {cam.size[1]}")

@@ -1,4 +1,5 @@
 """Errors the command line reports as one line, and the helpers that raise them."""
+
 from __future__ import annotations
 
 import argparse

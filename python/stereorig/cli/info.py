@@ -1,4 +1,5 @@
 """``stereorig info FILE``: a readable table of a calibration file."""
+
 from __future__ import annotations
 
 import argparse
@@ -23,9 +24,12 @@ LABEL = 16  # width of the label column
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``info``."""
-    p = commands.add_parser("info", help="show a calibration file as a table",
-                            description="Shows the cameras, poses and rectification of a calibration file "
-                                        "(ROS camera_info, OpenCV FileStorage YAML/XML or Kalibr camchain).")
+    p = commands.add_parser(
+        "info",
+        help="show a calibration file as a table",
+        description="Shows the cameras, poses and rectification of a calibration file "
+        "(ROS camera_info, OpenCV FileStorage YAML/XML or Kalibr camchain).",
+    )
     p.add_argument("file", metavar="FILE", help="calibration file")
     p.set_defaults(func=run)
 

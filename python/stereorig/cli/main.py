@@ -3,6 +3,7 @@
 Exit status: 0 success, 1 runtime error (missing or unreadable file, bad content), 2 usage error
 (unknown option or value), 130 interrupted (Ctrl-C). Errors are one line on stderr, never a traceback.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -11,8 +12,19 @@ import sys
 from typing import Callable, List, Optional, Sequence
 
 import stereorig
-from stereorig.cli import (calibrate, convert, devices, disparity, info, record, rectify, snapshot,
-                           stereo_calibrate, undistort, virtual_camera)
+from stereorig.cli import (
+    calibrate,
+    convert,
+    devices,
+    disparity,
+    info,
+    record,
+    rectify,
+    snapshot,
+    stereo_calibrate,
+    undistort,
+    virtual_camera,
+)
 from stereorig.cli import depth_error
 from stereorig.cli.errors import PROG, CliError, Parser, describe
 
@@ -25,8 +37,20 @@ def build_parser() -> Parser:
     parser.add_argument("--version", action="version", version=f"{PROG} {stereorig.__version__}")
     commands = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", parser_class=Parser)
     commands.required = True
-    for module in (info, convert, undistort, calibrate, stereo_calibrate, rectify, disparity, devices, record,
-                   snapshot, virtual_camera, depth_error):
+    for module in (
+        info,
+        convert,
+        undistort,
+        calibrate,
+        stereo_calibrate,
+        rectify,
+        disparity,
+        devices,
+        record,
+        snapshot,
+        virtual_camera,
+        depth_error,
+    ):
         module.add_parser(commands)
     return parser
 

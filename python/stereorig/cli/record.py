@@ -7,6 +7,7 @@ the topics, camera_info and stamps that ``stereorig-ros-camera`` publishes (ster
 Debian's python3-rosbag), under ``--namespace`` (default /camera); it can go with a folder OUT, not an .oni.
 A progress line shows on a terminal; the summary reports frame sets written and any dropped.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,19 +23,29 @@ from stereorig.cli.snapshot import intrinsics_or_none, start_streams, stream_lis
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``record``."""
-    p = commands.add_parser("record", help="record a camera to .oni or to a portable PNG folder",
-                            description="Records frame sets of a camera.")
+    p = commands.add_parser(
+        "record",
+        help="record a camera to .oni or to a portable PNG folder",
+        description="Records frame sets of a camera.",
+    )
     p.add_argument("uri", metavar="URI", help="device URI, e.g. openni2:// or freenect://0")
     p.add_argument("-o", "--out", metavar="OUT", help="an .oni file (OpenNI2) or a folder")
     p.add_argument("--bag", metavar="FILE", help="a ROS 1 bag with the camera node's topics (replaced if it exists)")
     p.add_argument("--namespace", metavar="NS", help="the bag's topic namespace (default /camera)")
-    p.add_argument("--calibration", metavar="FILE_OR_DIR", help="the bag's camera_info source (as stereorig-ros-camera)")
+    p.add_argument(
+        "--calibration", metavar="FILE_OR_DIR", help="the bag's camera_info source (as stereorig-ros-camera)"
+    )
     p.add_argument("--frame-id", metavar="BASE", help="the bag's tf frame base name (default camera)")
     limit = p.add_mutually_exclusive_group()
     limit.add_argument("--frames", type=int, metavar="N", help="frame sets to record (default 100)")
     limit.add_argument("--seconds", type=float, metavar="S", help="seconds to record")
-    p.add_argument("--streams", type=stream_list, default=None, metavar="LIST",
-                   help="comma-separated streams (default: depth and colour)")
+    p.add_argument(
+        "--streams",
+        type=stream_list,
+        default=None,
+        metavar="LIST",
+        help="comma-separated streams (default: depth and colour)",
+    )
     p.add_argument("--registration", action="store_true", help="depth registered to the colour camera")
     p.add_argument("--overwrite", action="store_true", help="replace a recording already in OUT")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S", help="seconds to wait for each frame set")
@@ -52,8 +63,11 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("expected -o/--out OUT, --bag FILE or both", 2)
     if args.bag is not None:
         return _record_bag(args, frames_limit)
-    for option, value in (("--namespace", args.namespace), ("--calibration", args.calibration),
-                          ("--frame-id", args.frame_id)):
+    for option, value in (
+        ("--namespace", args.namespace),
+        ("--calibration", args.calibration),
+        ("--frame-id", args.frame_id),
+    ):
         if value is not None:
             raise CliError(f"{option}: only applies with --bag", 2)
     native = args.out.lower().endswith(".oni")
@@ -96,8 +110,7 @@ def run(args: argparse.Namespace) -> int:
                 recorder.close()
         elapsed = max(time.monotonic() - start, 1e-9)
         stats = cam.stats
-    print(f"{args.out}: {count} frame sets in {elapsed:.1f} s ({count / elapsed:.1f}/s), "
-          f"{stats.dropped} dropped")
+    print(f"{args.out}: {count} frame sets in {elapsed:.1f} s ({count / elapsed:.1f}/s), {stats.dropped} dropped")
     return 0
 
 
@@ -110,15 +123,24 @@ def _record_bag(args: argparse.Namespace, frames_limit: Optional[int]) -> int:
     try:
         from stereorig.ros.bag_writer import BagWriter, import_rosbag
         from stereorig.ros.device_source import DeviceSource
+
         import_rosbag()
     except ImportError as error:
         raise CliError(str(error)) from error
+
     def warn(message: str) -> None:
         sys.stderr.write(f"stereorig: warning: {message}\n")
 
     try:
-        source = DeviceSource(args.uri, streams=args.streams, calibration=args.calibration, frame_id=args.frame_id or "camera",
-                              registration=args.registration, timeout=args.timeout, warn=warn)
+        source = DeviceSource(
+            args.uri,
+            streams=args.streams,
+            calibration=args.calibration,
+            frame_id=args.frame_id or "camera",
+            registration=args.registration,
+            timeout=args.timeout,
+            warn=warn,
+        )
     except ValueError as error:
         raise CliError(str(error)) from error
     with source:
@@ -140,13 +162,20 @@ def _record_bag(args: argparse.Namespace, frames_limit: Optional[int]) -> int:
             if recorder is not None:
                 recorder.close()
         stats = source.device.stats
-    print(f"{args.bag}: {count} frame sets, {bag.messages} messages in {elapsed:.1f} s ({count / elapsed:.1f}/s), "
-          f"{stats.dropped} dropped")
+    print(
+        f"{args.bag}: {count} frame sets, {bag.messages} messages in {elapsed:.1f} s ({count / elapsed:.1f}/s), "
+        f"{stats.dropped} dropped"
+    )
     return 0
 
 
-def _loop(first: Any, read: Callable[[], Any], sinks: List[Callable[[Any], None]], frames_limit: Optional[int],
-          seconds: Optional[float]) -> "tuple[int, float]":
+def _loop(
+    first: Any,
+    read: Callable[[], Any],
+    sinks: List[Callable[[Any], None]],
+    frames_limit: Optional[int],
+    seconds: Optional[float],
+) -> "tuple[int, float]":
     """Hands frame sets to every sink until the limit or the end of the source: (sets, seconds)."""
     count, start = 0, time.monotonic()
     tty = sys.stderr.isatty()

@@ -4,6 +4,7 @@ DIR is what ``stereorig stereo-calibrate`` wrote (its stereo.yml), or any OpenCV
 and R, T. Writes OUT/left_rect.png, OUT/right_rect.png and OUT/side_by_side.png (horizontal lines every 32 rows:
 matching points lie on the same line).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,7 +23,9 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p.add_argument("left", metavar="LEFT")
     p.add_argument("right", metavar="RIGHT")
     p.add_argument("-o", "--out", required=True, metavar="OUT")
-    p.add_argument("--alpha", type=float, default=-1.0, metavar="A", help="rectification scaling (see stereo-calibrate)")
+    p.add_argument(
+        "--alpha", type=float, default=-1.0, metavar="A", help="rectification scaling (see stereo-calibrate)"
+    )
     p.set_defaults(func=run)
 
 
@@ -38,9 +41,11 @@ def load_rig(path: str) -> stereorig.Calibration:
 
 def side_by_side(left: np.ndarray, right: np.ndarray, step: int = 32) -> np.ndarray:
     """Both images next to each other (RGB) with a red line every ``step`` rows."""
+
     def rgb(a: np.ndarray) -> np.ndarray:
         a = a if a.dtype == np.uint8 else (a / max(1, a.max()) * 255).astype(np.uint8)
         return np.repeat(a[:, :, None], 3, axis=2) if a.ndim == 2 else a[:, :, :3]
+
     out = np.concatenate([rgb(left), rgb(right)], axis=1).copy()
     out[::step, :, :] = (255, 32, 32)
     return out

@@ -4,6 +4,7 @@ Writes DIR/depth.png (16-bit, the device's depth unit, mm by default), DIR/depth
 cool, no measurement black), DIR/color.png (RGB), DIR/ir.png (16-bit), and DIR/<stream>.yaml with each stream's
 intrinsics as ROS camera_info.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -19,13 +20,20 @@ STREAMS = ("depth", "color", "ir")
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``snapshot``."""
-    p = commands.add_parser("snapshot", help="save one frame of each stream of a camera",
-                            description="Saves one frame of each stream, a colour-mapped depth view and the "
-                                        "streams' intrinsics.")
+    p = commands.add_parser(
+        "snapshot",
+        help="save one frame of each stream of a camera",
+        description="Saves one frame of each stream, a colour-mapped depth view and the streams' intrinsics.",
+    )
     p.add_argument("uri", metavar="URI", help="device URI, e.g. openni2:// or freenect://0")
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder (created)")
-    p.add_argument("--streams", type=stream_list, default=None, metavar="LIST",
-                   help="comma-separated streams (default: every stream the device has)")
+    p.add_argument(
+        "--streams",
+        type=stream_list,
+        default=None,
+        metavar="LIST",
+        help="comma-separated streams (default: every stream the device has)",
+    )
     p.add_argument("--registration", action="store_true", help="depth registered to the colour camera")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S", help="seconds to wait for frames")
     p.set_defaults(func=run)

@@ -8,6 +8,7 @@ Writes DIR/left.yaml and DIR/right.yaml (ROS camera_info with the rectification 
 holds Tx = -fx' B), DIR/stereo.yml (OpenCV FileStorage: M1 D1 M2 D2 R T R1 R2 P1 P2 Q) and DIR/report.json (rms,
 per_pair_rms, baseline_m, baseline_std_m, rectified_vertical_error_px {rms, max}, dropped pairs).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -27,28 +28,39 @@ from stereorig.stereo_calibration import StereoCalibration, _pair_name
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``stereo-calibrate``."""
-    p = commands.add_parser("stereo-calibrate", help="calibrate a stereo rig from pairs of board images",
-                            description="Calibrates both cameras and the rig from image pairs, rectifies, and writes "
-                                        "ROS camera_info files, an OpenCV stereo.yml and a JSON report.")
+    p = commands.add_parser(
+        "stereo-calibrate",
+        help="calibrate a stereo rig from pairs of board images",
+        description="Calibrates both cameras and the rig from image pairs, rectifies, and writes "
+        "ROS camera_info files, an OpenCV stereo.yml and a JSON report.",
+    )
     p.add_argument("--left", nargs="+", metavar="L", help="left images")
     p.add_argument("--right", nargs="+", metavar="R", help="right images, in the same order")
-    p.add_argument("--recording", metavar="DIR",
-                   help="instead of --left/--right: a stereo:// rig recording (stereorig record), its color and "
-                        "color_1 frames")
+    p.add_argument(
+        "--recording",
+        metavar="DIR",
+        help="instead of --left/--right: a stereo:// rig recording (stereorig record), its color and color_1 frames",
+    )
     p.add_argument("--every", type=int, default=1, metavar="N", help="with --recording or --bag, every N-th pair")
     add_bag_arguments(p, stereo=True)
     p.add_argument("--size", "-s", type=board_size, required=True, metavar="COLSxROWS", help="inner corners (9x6)")
     p.add_argument("--square", "-q", type=positive, required=True, metavar="M", help="square side in metres")
     p.add_argument("--model", "-m", choices=MODELS, default="plumb_bob")
     p.add_argument("--fix-intrinsics", action="store_true", help="keep the mono calibrations, solve the rig only")
-    p.add_argument("--alpha", type=float, default=-1.0, metavar="A",
-                   help="rectification scaling: -1 OpenCV's default, 0 valid pixels only .. 1 all pixels")
+    p.add_argument(
+        "--alpha",
+        type=float,
+        default=-1.0,
+        metavar="A",
+        help="rectification scaling: -1 OpenCV's default, 0 valid pixels only .. 1 all pixels",
+    )
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory (created if missing)")
     p.set_defaults(func=run)
 
 
-def rectified_vertical_error(result: StereoCalibration, rect: stereorig.Rectification,
-                             pair_views: Dict[str, Tuple[str, str]]) -> Dict[str, float]:
+def rectified_vertical_error(
+    result: StereoCalibration, rect: stereorig.Rectification, pair_views: Dict[str, Tuple[str, str]]
+) -> Dict[str, float]:
     """Vertical disparity of the calibration corners after rectification (rows should align); ``pair_views``:
     pair name -> (left view name, right view name)."""
     lc, rc = result.left_calibration, result.right_calibration
@@ -131,10 +143,14 @@ def run(args: argparse.Namespace) -> int:
     report["rectified_vertical_error_px"] = rectified_vertical_error(result, rect, pair_views)
     with open(os.path.join(args.out, "report.json"), "w", encoding="utf-8") as f:
         json.dump(report, f, indent=2)
-    print(f"{len(result.pair_names)} pairs, stereo RMS {result.rms:.4f} px (left {result.rms_left:.4f}, "
-          f"right {result.rms_right:.4f})")
-    print(f"baseline {1000 * result.baseline:.3f} +- {1000 * result.baseline_std:.3f} mm, "
-          f"T = {np.array2string(result.T, precision=5)}")
+    print(
+        f"{len(result.pair_names)} pairs, stereo RMS {result.rms:.4f} px (left {result.rms_left:.4f}, "
+        f"right {result.rms_right:.4f})"
+    )
+    print(
+        f"baseline {1000 * result.baseline:.3f} +- {1000 * result.baseline_std:.3f} mm, "
+        f"T = {np.array2string(result.T, precision=5)}"
+    )
     v = report["rectified_vertical_error_px"]
     print(f"rectified vertical error of the corners: RMS {v['rms']:.4f} px, max {v['max']:.4f} px")
     for name, reason in result.dropped:

@@ -5,6 +5,7 @@ Each IMAGE is undistorted with the camera's model (new_K = K, or optimal_new_K(A
 numpy), and written to DIR/<name of IMAGE> (same name and extension; DIR is created if needed). An image
 whose size is not the camera's, or an output that would overwrite its input, is an error.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -23,18 +24,27 @@ BT601 = (0.299, 0.587, 0.114)
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``undistort``."""
-    p = commands.add_parser("undistort", help="undistort images (and convert them to grey)",
-                            description="Writes DIR/<name> for each IMAGE: undistorted with the camera of FILE, "
-                                        "optionally converted to grey (ITU-R BT.601 weights).")
+    p = commands.add_parser(
+        "undistort",
+        help="undistort images (and convert them to grey)",
+        description="Writes DIR/<name> for each IMAGE: undistorted with the camera of FILE, "
+        "optionally converted to grey (ITU-R BT.601 weights).",
+    )
     p.add_argument("--camera", "-c", required=True, metavar="FILE", help="calibration file of the camera")
-    p.add_argument("--index", type=int, default=0, metavar="N",
-                   help="which camera of FILE (0 = first/left, the default)")
+    p.add_argument(
+        "--index", type=int, default=0, metavar="N", help="which camera of FILE (0 = first/left, the default)"
+    )
     p.add_argument("images", nargs="+", metavar="IMAGE", help="images taken by that camera")
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory (created if missing)")
     p.add_argument("--gray", "--grey", action="store_true", help="write grey images (BT.601 weights)")
-    p.add_argument("--alpha", type=alpha_value, metavar="A", default=None,
-                   help="use optimal_new_K(A) as the new camera matrix: 0 keeps only valid pixels, "
-                        "1 keeps every source pixel (default: keep K)")
+    p.add_argument(
+        "--alpha",
+        type=alpha_value,
+        metavar="A",
+        default=None,
+        help="use optimal_new_K(A) as the new camera matrix: 0 keeps only valid pixels, "
+        "1 keeps every source pixel (default: keep K)",
+    )
     p.set_defaults(func=run)
 
 
@@ -71,14 +81,16 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def undistort_image(undistorter: stereorig.Undistorter, image: npt.NDArray[np.generic], gray: bool = False,
-                    name: str = "image") -> npt.NDArray[np.generic]:
+def undistort_image(
+    undistorter: stereorig.Undistorter, image: npt.NDArray[np.generic], gray: bool = False, name: str = "image"
+) -> npt.NDArray[np.generic]:
     """``image`` undistorted (then grey if ``gray``); a :class:`CliError` if its size is not the camera's."""
     cam = undistorter.camera
     height, width = image.shape[:2]
     if (width, height) != tuple(cam.size):
-        raise CliError(f"{name}: image is {width} x {height} but the camera is calibrated for "
-                       f"{cam.size[0]} x {cam.size[1]}")
+        raise CliError(
+            f"{name}: image is {width} x {height} but the camera is calibrated for {cam.size[0]} x {cam.size[1]}"
+        )
     out: npt.NDArray[np.generic] = undistorter(image)
     return to_gray(out) if gray else out
 

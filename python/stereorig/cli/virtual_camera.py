@@ -1,5 +1,6 @@
 """``stereorig virtual-camera --tree DIR``: sets up a private OpenNI2 tree with stereorig's virtual camera and
 prints the shell line that uses it (``eval "$(stereorig virtual-camera --tree /tmp/oni)"``)."""
+
 from __future__ import annotations
 
 import argparse
@@ -11,10 +12,13 @@ from stereorig.cli.errors import Parser
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``virtual-camera``."""
-    p = commands.add_parser("virtual-camera", help="make OpenNI2 load stereorig's virtual camera",
-                            description="Creates a private OpenNI2 tree (symlinks) holding the virtual camera "
-                                        "driver and Debian's drivers, and prints the export line that selects it. "
-                                        f"The camera then opens as {virtual_camera.URI}.")
+    p = commands.add_parser(
+        "virtual-camera",
+        help="make OpenNI2 load stereorig's virtual camera",
+        description="Creates a private OpenNI2 tree (symlinks) holding the virtual camera "
+        "driver and Debian's drivers, and prints the export line that selects it. "
+        f"The camera then opens as {virtual_camera.URI}.",
+    )
     p.add_argument("--tree", required=True, metavar="DIR", help="folder for the tree (created)")
     p.set_defaults(func=run)
 

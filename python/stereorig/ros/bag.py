@@ -10,6 +10,7 @@ frame whose header stamp is zero (some drivers leave it unset) takes the time it
 Frames become grey as image_proc's debayer step makes them (stereorig.ros.debayer): 16-bit mono frames are
 shifted by the bits they use beyond 8. sensor_msgs/CompressedImage topics are not read.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -53,9 +54,11 @@ def import_rosbag() -> Any:
                 return importlib.import_module("rosbag")
             except ImportError:
                 pass
-        raise ImportError("reading ROS bags needs ROS 1's rosbag Python package: on Debian 12 "
-                          "`apt install python3-rosbag python3-sensor-msgs` (or run inside a sourced ROS 1 "
-                          "environment)") from None
+        raise ImportError(
+            "reading ROS bags needs ROS 1's rosbag Python package: on Debian 12 "
+            "`apt install python3-rosbag python3-sensor-msgs` (or run inside a sourced ROS 1 "
+            "environment)"
+        ) from None
 
 
 def stamp_label(topic: str, stamp: int) -> str:
@@ -84,7 +87,7 @@ class Bag:
         self._bag.close()
 
     def describe_topics(self) -> str:
-        """"/a (sensor_msgs/Image, 40 messages), ..." with the image topics first."""
+        """ "/a (sensor_msgs/Image, 40 messages), ..." with the image topics first."""
         ordered = sorted(self.topics.items(), key=lambda item: (item[1][0] != IMAGE_TYPE, item[0]))
         return ", ".join(f"{name} ({kind}, {count} messages)" for name, (kind, count) in ordered) or "none"
 
@@ -94,8 +97,10 @@ class Bag:
             raise BagError(f"topic {topic!r} is not in {self.path}; its topics: {self.describe_topics()}")
         kind = self.topics[topic][0]
         if kind != IMAGE_TYPE:
-            raise BagError(f"topic {topic!r} in {self.path} holds {kind}, expected {IMAGE_TYPE}; its topics: "
-                           f"{self.describe_topics()}")
+            raise BagError(
+                f"topic {topic!r} in {self.path} holds {kind}, expected {IMAGE_TYPE}; its topics: "
+                f"{self.describe_topics()}"
+            )
 
     def _messages(self, topics: List[str]) -> Iterator[tuple[str, int, Any]]:
         """(topic, stamp ns, message) in recording order."""
@@ -125,6 +130,8 @@ class Bag:
     def _grey(topic: str, msg: Any, stamp: int) -> npt.NDArray[np.uint8]:
         encoding = str(msg.encoding)
         if encoding not in READABLE:
-            raise BagError(f"topic {topic!r}: frame {stamp_label(topic, stamp)} has encoding {encoding!r}, "
-                           f"expected one of {READABLE}")
+            raise BagError(
+                f"topic {topic!r}: frame {stamp_label(topic, stamp)} has encoding {encoding!r}, "
+                f"expected one of {READABLE}"
+            )
         return np.array(to_gray8(image_to_numpy(msg), encoding))  # a copy: the message's bytes can go

@@ -4,6 +4,7 @@ Topics are the node's (:mod:`stereorig.ros.device_topics`) under ``namespace`` (
 openni2_launch), each message's bag time is its header stamp (``rosbag play`` then replays the device's pacing).
 The stamps use the wall clock as ROS time, as a node without simulated time would.
 """
+
 from __future__ import annotations
 
 import time

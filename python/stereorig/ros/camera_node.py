@@ -21,6 +21,7 @@ lowest-latency offset, strictly increasing per topic. A rig's right image carrie
 recording into a pipeline without losing its first frames). The node exits 0 at the end of a recording (loop
 it with ``--loop`` or ``loop=1`` in the URI) and 1 with the reason on a device error.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -39,8 +40,9 @@ from stereorig.ros.stamps import CLOCKS
 
 def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="stereorig-ros-camera", description="Publishes a stereorig device on ROS 1.")
-    p.add_argument("uri", metavar="URI", help="device URI: openni2://, freenect://0, v4l2://..., stereo://..., "
-                                              "playback:///DIR")
+    p.add_argument(
+        "uri", metavar="URI", help="device URI: openni2://, freenect://0, v4l2://..., stereo://..., playback:///DIR"
+    )
     p.add_argument("--calibration", metavar="FILE_OR_DIR", help="camera_info source (default ~calibration)")
     p.add_argument("--frame-id", metavar="BASE", help="tf frame base name (default ~frame_id or 'camera')")
     p.add_argument("--streams", type=parse_streams, metavar="LIST", help="comma-separated streams to start")
@@ -49,7 +51,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     p.add_argument("--loop", action="store_true", help="replay a recording forever")
     p.add_argument("--clock", choices=CLOCKS, help="device clock: auto, device, or host CLOCK_MONOTONIC")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S", help="seconds to wait for each frame set")
-    p.add_argument("--queue-size", type=int, default=None, metavar="N", help="publisher queues (default ~queue_size or 30)")
+    p.add_argument(
+        "--queue-size", type=int, default=None, metavar="N", help="publisher queues (default ~queue_size or 30)"
+    )
     return p.parse_args(argv)
 
 
@@ -61,7 +65,7 @@ def _param(value: Any, name: str, default: Any) -> Any:
 def _calibration_param(value: Optional[str]) -> Optional[str]:
     url = value if value is not None else rospy.get_param("~calibration", rospy.get_param("~camera_info_url", ""))
     url = str(url)
-    return (url[len("file://"):] if url.startswith("file://") else url) or None
+    return (url[len("file://") :] if url.startswith("file://") else url) or None
 
 
 class CameraNode:
@@ -84,8 +88,9 @@ class CameraNode:
             self._publishers[topic].publish(msg)
         skew = getattr(frames, "skew", 0.0)
         if abs(skew) > 0.0 and self._source.is_rig:
-            rospy.logdebug_throttle(5.0, f"stereorig-ros-camera: right - left skew {skew * 1e3:.2f} ms "
-                                         f"(both published with the left stamp)")
+            rospy.logdebug_throttle(
+                5.0, f"stereorig-ros-camera: right - left skew {skew * 1e3:.2f} ms (both published with the left stamp)"
+            )
 
     def run(self) -> int:
         frames = self._source.first
@@ -93,8 +98,10 @@ class CameraNode:
             self.publish(frames)
             frames = self._source.read()
         if frames is None:
-            rospy.loginfo(f"stereorig-ros-camera: {self._source.uri}: end of the recording "
-                          f"({self._source.device.stats.frame_sets} frame sets)")
+            rospy.loginfo(
+                f"stereorig-ros-camera: {self._source.uri}: end of the recording "
+                f"({self._source.device.stats.frame_sets} frame sets)"
+            )
         return 0
 
 
@@ -106,11 +113,17 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     if streams is None and rospy.has_param("~streams"):
         streams = parse_streams(str(rospy.get_param("~streams")))
     try:
-        with DeviceSource(args.uri, streams=streams, calibration=_calibration_param(args.calibration),
-                          frame_id=str(_param(args.frame_id, "frame_id", "camera")),
-                          registration=bool(_param(args.registration, "registration", False)),
-                          clock=str(_param(args.clock, "clock", "auto")), loop=args.loop, timeout=args.timeout,
-                          warn=rospy.logwarn) as source:
+        with DeviceSource(
+            args.uri,
+            streams=streams,
+            calibration=_calibration_param(args.calibration),
+            frame_id=str(_param(args.frame_id, "frame_id", "camera")),
+            registration=bool(_param(args.registration, "registration", False)),
+            clock=str(_param(args.clock, "clock", "auto")),
+            loop=args.loop,
+            timeout=args.timeout,
+            warn=rospy.logwarn,
+        ) as source:
             queue_size = int(_param(args.queue_size, "queue_size", 30))
             if queue_size < 1:
                 raise ValueError(f"--queue-size: expected at least 1, got {queue_size}")

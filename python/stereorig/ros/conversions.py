@@ -6,6 +6,7 @@ The readers (``camera_info_to_camera_model``, ``image_to_numpy``) only read plai
 of ``message_type`` (default: ROS 1's ``sensor_msgs.msg`` class, imported only then); pass ROS 2's class to
 reuse them there. Only ROS 1 (Debian 12) is tested. cv_bridge is not used: Debian's breaks with NumPy 2.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -18,16 +19,24 @@ import numpy.typing as npt
 from stereorig import CameraModel
 
 # ROS distortion_model name -> (stereorig model, number of coefficients ROS defines for it).
-_ROS_TO_MODEL = {"plumb_bob": ("plumb_bob", 5), "rational_polynomial": ("rational_polynomial", 8),
-                 "equidistant": ("equidistant", 4)}
+_ROS_TO_MODEL = {
+    "plumb_bob": ("plumb_bob", 5),
+    "rational_polynomial": ("rational_polynomial", 8),
+    "equidistant": ("equidistant", 4),
+}
 
 # encoding -> (numpy dtype, channels). Bayer images are single-channel mosaics, stored as such.
 ENCODINGS: dict[str, tuple[np.dtype[Any], int]] = {
-    "mono8": (np.dtype(np.uint8), 1), "mono16": (np.dtype(np.uint16), 1),
-    "rgb8": (np.dtype(np.uint8), 3), "bgr8": (np.dtype(np.uint8), 3),
-    "bayer_rggb8": (np.dtype(np.uint8), 1), "bayer_bggr8": (np.dtype(np.uint8), 1),
-    "bayer_gbrg8": (np.dtype(np.uint8), 1), "bayer_grbg8": (np.dtype(np.uint8), 1),
-    "16UC1": (np.dtype(np.uint16), 1), "32FC1": (np.dtype(np.float32), 1),
+    "mono8": (np.dtype(np.uint8), 1),
+    "mono16": (np.dtype(np.uint16), 1),
+    "rgb8": (np.dtype(np.uint8), 3),
+    "bgr8": (np.dtype(np.uint8), 3),
+    "bayer_rggb8": (np.dtype(np.uint8), 1),
+    "bayer_bggr8": (np.dtype(np.uint8), 1),
+    "bayer_gbrg8": (np.dtype(np.uint8), 1),
+    "bayer_grbg8": (np.dtype(np.uint8), 1),
+    "16UC1": (np.dtype(np.uint16), 1),
+    "32FC1": (np.dtype(np.float32), 1),
 }
 
 
@@ -66,8 +75,10 @@ def _require_full_frame(msg: Any, width: int, height: int) -> None:
         return
     box = (int(roi.x_offset), int(roi.y_offset), int(roi.width), int(roi.height))
     if box != (0, 0, 0, 0) and box != (0, 0, width, height):
-        raise ValueError(f"msg.roi: a region of interest {box} (x, y, w, h) is not supported "
-                         f"(expected all zeros or the full {width}x{height} frame)")
+        raise ValueError(
+            f"msg.roi: a region of interest {box} (x, y, w, h) is not supported "
+            f"(expected all zeros or the full {width}x{height} frame)"
+        )
 
 
 def camera_info_to_camera_model(msg: Any, name: str = "") -> CameraModel:
@@ -90,12 +101,20 @@ def camera_info_to_camera_model(msg: Any, name: str = "") -> CameraModel:
             raise ValueError(f"msg.D: distortion_model {ros_model!r} takes {count} coefficients, got {dist.size}")
     else:
         raise ValueError(f"msg.distortion_model: expected one of {sorted(_ROS_TO_MODEL)}, got {ros_model!r}")
-    return CameraModel(_matrix(msg, "K", 3, 3), dist, size=(width, height), model=model,
-                       R=_matrix(msg, "R", 3, 3), P=_matrix(msg, "P", 3, 4), name=name)
+    return CameraModel(
+        _matrix(msg, "K", 3, 3),
+        dist,
+        size=(width, height),
+        model=model,
+        R=_matrix(msg, "R", 3, 3),
+        P=_matrix(msg, "P", 3, 4),
+        name=name,
+    )
 
 
-def camera_info_fields(camera: CameraModel, R: Optional[npt.ArrayLike] = None,
-                       P: Optional[npt.ArrayLike] = None) -> dict[str, Any]:
+def camera_info_fields(
+    camera: CameraModel, R: Optional[npt.ArrayLike] = None, P: Optional[npt.ArrayLike] = None
+) -> dict[str, Any]:
     """Plain CameraInfo fields (uppercase matrix names, flat lists) of a camera; R and P default to the camera's.
 
     A pinhole camera becomes "plumb_bob" with five zeros, as ROS drivers publish it. For the right camera
@@ -115,14 +134,27 @@ def camera_info_fields(camera: CameraModel, R: Optional[npt.ArrayLike] = None,
         model, dist = "plumb_bob", [0.0] * 5
     elif model == "plumb_bob":
         dist = (dist + [0.0] * 5)[:5]  # stereorig takes 0 or 4 coefficients too; ROS wants all five
-    return {"width": camera.width, "height": camera.height, "distortion_model": model, "D": dist,
-            "K": [float(v) for v in camera.K.ravel()], "R": [float(v) for v in rotation.ravel()],
-            "P": [float(v) for v in projection.ravel()], "binning_x": 0, "binning_y": 0}
+    return {
+        "width": camera.width,
+        "height": camera.height,
+        "distortion_model": model,
+        "D": dist,
+        "K": [float(v) for v in camera.K.ravel()],
+        "R": [float(v) for v in rotation.ravel()],
+        "P": [float(v) for v in projection.ravel()],
+        "binning_x": 0,
+        "binning_y": 0,
+    }
 
 
-def camera_model_to_camera_info(camera: CameraModel, frame_id: str = "", stamp: Any = None,
-                                R: Optional[npt.ArrayLike] = None, P: Optional[npt.ArrayLike] = None,
-                                message_type: Any = None) -> Any:
+def camera_model_to_camera_info(
+    camera: CameraModel,
+    frame_id: str = "",
+    stamp: Any = None,
+    R: Optional[npt.ArrayLike] = None,
+    P: Optional[npt.ArrayLike] = None,
+    message_type: Any = None,
+) -> Any:
     """A CameraInfo message of a camera (see ``camera_info_fields``); the ROI is left all zeros (full frame)."""
     msg = (message_type or _ros1_message("CameraInfo"))()
     for key, value in camera_info_fields(camera, R=R, P=P).items():
@@ -148,13 +180,15 @@ def image_to_numpy(msg: Any) -> npt.NDArray[Any]:
     if height <= 0 or width <= 0:
         raise ValueError(f"msg.width/height: expected a positive image size, got {width}x{height}")
     if step < row_bytes:
-        raise ValueError(f"msg.step: expected at least {row_bytes} bytes per row for {width} px of {encoding}, "
-                         f"got {step}")
+        raise ValueError(
+            f"msg.step: expected at least {row_bytes} bytes per row for {width} px of {encoding}, got {step}"
+        )
     data = memoryview(msg.data).cast("B") if not isinstance(msg.data, (bytes, bytearray)) else msg.data
     needed = step * (height - 1) + row_bytes
     if len(data) < needed:
-        raise ValueError(f"msg.data: expected at least {needed} bytes for {height} rows of step {step}, "
-                         f"got {len(data)}")
+        raise ValueError(
+            f"msg.data: expected at least {needed} bytes for {height} rows of step {step}, got {len(data)}"
+        )
     # The machine's own order as "=": a '<u2' that merely equals it is rejected by some consumers (pybind11).
     swapped = bool(msg.is_bigendian) != (sys.byteorder == "big") and dtype.itemsize > 1
     view_dtype = dtype.newbyteorder("S") if swapped else dtype
@@ -180,14 +214,22 @@ def image_fields(array: npt.NDArray[Any], encoding: str, copy: bool = True) -> d
     if array.dtype.newbyteorder("=") != dtype:
         raise TypeError(f"array: encoding {encoding!r} expects dtype {dtype}, got {array.dtype}")
     expected = "(H, W)" if channels == 1 else f"(H, W, {channels})"
-    shape_ok = (array.ndim == 2 or (array.ndim == 3 and array.shape[2] == 1)) if channels == 1 else (
-        array.ndim == 3 and array.shape[2] == channels)
+    shape_ok = (
+        (array.ndim == 2 or (array.ndim == 3 and array.shape[2] == 1))
+        if channels == 1
+        else (array.ndim == 3 and array.shape[2] == channels)
+    )
     if not shape_ok or array.shape[0] == 0 or array.shape[1] == 0:
         raise ValueError(f"array: encoding {encoding!r} expects a non-empty {expected} array, got shape {array.shape}")
     native = np.ascontiguousarray(array, dtype=dtype)
-    return {"height": int(array.shape[0]), "width": int(array.shape[1]), "encoding": encoding,
-            "is_bigendian": int(sys.byteorder == "big"), "step": int(array.shape[1] * channels * dtype.itemsize),
-            "data": native.tobytes() if copy else native}
+    return {
+        "height": int(array.shape[0]),
+        "width": int(array.shape[1]),
+        "encoding": encoding,
+        "is_bigendian": int(sys.byteorder == "big"),
+        "step": int(array.shape[1] * channels * dtype.itemsize),
+        "data": native.tobytes() if copy else native,
+    }
 
 
 def numpy_to_image(array: npt.NDArray[Any], encoding: str, header: Any = None, message_type: Any = None) -> Any:

@@ -1,14 +1,15 @@
 """image_proc's debayer step without ROS: the grey and colour images of a raw frame of any supported encoding.
 
-  * ``to_gray``: mono images pass through (mono16 stays 16-bit, as image_proc passes it); rgb8/bgr8 and the
-    demosaiced bayer_* frames become mono8 with OpenCV's integer weights (0.299 R + 0.587 G + 0.114 B).
-  * ``to_colour``: RGB (H, W, 3) uint8 for rgb8, bgr8 and bayer_* (OpenCV's bilinear demosaic, as image_proc's
-    default), the grey image itself for mono8.
-  * ``to_8bit``: 16-bit mono frames brought to 8 bit for consumers that only take bytes (chessboard detection,
-    point colours): shifted right by the bits the brighter frame actually uses beyond 8, the rule stereorig's
-    matcher applies to its own 16-bit inputs, so a 12-bit sensor in mono16 keeps its 8 most significant used
-    bits instead of turning black (a fixed >> 8) or being stretched by noise (a min/max normalization).
+* ``to_gray``: mono images pass through (mono16 stays 16-bit, as image_proc passes it); rgb8/bgr8 and the
+  demosaiced bayer_* frames become mono8 with OpenCV's integer weights (0.299 R + 0.587 G + 0.114 B).
+* ``to_colour``: RGB (H, W, 3) uint8 for rgb8, bgr8 and bayer_* (OpenCV's bilinear demosaic, as image_proc's
+  default), the grey image itself for mono8.
+* ``to_8bit``: 16-bit mono frames brought to 8 bit for consumers that only take bytes (chessboard detection,
+  point colours): shifted right by the bits the brighter frame actually uses beyond 8, the rule stereorig's
+  matcher applies to its own 16-bit inputs, so a 12-bit sensor in mono16 keeps its 8 most significant used
+  bits instead of turning black (a fixed >> 8) or being stretched by noise (a min/max normalization).
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -24,10 +25,10 @@ GRAY_SOURCES = ("mono8", "mono16", "rgb8", "bgr8") + BAYER
 
 
 def bayer_pattern(encoding: str) -> str:
-    """"bayer_rggb8" -> "rggb" (the mosaic's top-left 2x2 block, row by row)."""
+    """ "bayer_rggb8" -> "rggb" (the mosaic's top-left 2x2 block, row by row)."""
     if encoding not in BAYER:
         raise ValueError(f"encoding: expected one of {BAYER}, got {encoding!r}")
-    return encoding[len("bayer_"):-1]
+    return encoding[len("bayer_") : -1]
 
 
 def to_gray(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[Any]:
@@ -43,8 +44,9 @@ def to_gray(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[Any]:
         raise ValueError(f"image: {encoding} expects an (H, W, 3) array, got shape {image.shape}")
     red, blue = (0, 2) if encoding == "rgb8" else (2, 0)
     channels = image.astype(np.uint32)
-    grey: npt.NDArray[np.uint32] = (channels[..., red] * 4899 + channels[..., 1] * 9617 + channels[..., blue] * 1868
-                                    + (1 << 13)) >> 14
+    grey: npt.NDArray[np.uint32] = (
+        channels[..., red] * 4899 + channels[..., 1] * 9617 + channels[..., blue] * 1868 + (1 << 13)
+    ) >> 14
     return grey.astype(np.uint8)
 
 

@@ -3,6 +3,7 @@
 Both the camera node and ``stereorig record --bag`` read through it, so they publish the same topics, encodings,
 camera_info and stamps (see :mod:`stereorig.ros.device_topics`).
 """
+
 from __future__ import annotations
 
 from typing import Any, List, Optional
@@ -15,7 +16,7 @@ STREAMS = ("depth", "color", "ir")
 
 
 def parse_streams(text: str) -> List[str]:
-    """"depth,color" -> ["depth", "color"]; ValueError naming --streams otherwise."""
+    """ "depth,color" -> ["depth", "color"]; ValueError naming --streams otherwise."""
     names = [s.strip() for s in str(text).split(",") if s.strip()]
     bad = [n for n in names if n not in STREAMS]
     if not names or bad:
@@ -32,9 +33,18 @@ def default_streams(device: Any) -> List[str]:
 class DeviceSource:
     """Opens ``uri``, starts ``streams`` and reads the first frame set, which decides the channels."""
 
-    def __init__(self, uri: str, streams: Optional[List[str]] = None, calibration: Optional[str] = None,
-                 frame_id: str = "camera", registration: bool = False, clock: str = "auto", loop: bool = False,
-                 timeout: float = 5.0, warn: Warn = lambda message: None) -> None:
+    def __init__(
+        self,
+        uri: str,
+        streams: Optional[List[str]] = None,
+        calibration: Optional[str] = None,
+        frame_id: str = "camera",
+        registration: bool = False,
+        clock: str = "auto",
+        loop: bool = False,
+        timeout: float = 5.0,
+        warn: Warn = lambda message: None,
+    ) -> None:
         if not (isinstance(timeout, (int, float)) and timeout > 0):
             raise ValueError(f"timeout: expected a positive number of seconds, got {timeout!r}")
         self.uri, self.timeout = uri, float(timeout)
@@ -44,8 +54,9 @@ class DeviceSource:
             wanted = default_streams(self.device) if streams is None else streams
             missing = [s for s in wanted if s not in self.device.streams]
             if missing:
-                raise ValueError(f"--streams: {uri} has no {', '.join(missing)} stream "
-                                 f"(it has {', '.join(self.device.streams)})")
+                raise ValueError(
+                    f"--streams: {uri} has no {', '.join(missing)} stream (it has {', '.join(self.device.streams)})"
+                )
             self.device.start(wanted, registration=registration)
             first = self.device.read(timeout=self.timeout)
             if first is None:

@@ -19,6 +19,7 @@ may have its own clock, and a device's streams may stamp one instant a little ap
 exact stamps; the pair's skew (``FrameSet.skew``) is the caller's to report. Other frames are stamped from their
 own device time, so depth and colour of one instant share a stamp.
 """
+
 from __future__ import annotations
 
 import os
@@ -55,13 +56,16 @@ def image_of(frame: Any) -> Tuple[npt.NDArray[Any], str]:
         return data, BAYER[fmt]
     if data.dtype == np.uint8 and data.ndim == 3 and data.shape[2] == 3:  # rgb888, and 4:2:2 the backend converted
         return data, "rgb8"
-    raise ValueError(f"{frame.stream} stream: pixel format {fmt!r} has no ROS image encoding "
-                     f"(start the stream in an rgb888, gray or depth_1mm mode)")
+    raise ValueError(
+        f"{frame.stream} stream: pixel format {fmt!r} has no ROS image encoding "
+        f"(start the stream in an rgb888, gray or depth_1mm mode)"
+    )
 
 
 @dataclass
 class Channel:
     """One published camera: a stream of one sensor, its topics, frame id and CameraInfo template."""
+
     stream: str
     sensor: int
     namespace: str
@@ -91,8 +95,11 @@ def plan_channels(frames: Any, frame_id: str = "camera", registered: bool = Fals
         elif len(streams) == 1 and stream != "depth":
             ns = ""
         tf_part = ns.replace("depth_registered", "rgb").replace("/", "_")  # registered depth: the colour frame
-        channels.append(Channel(stream, sensor, ns, f"{frame_id}_{tf_part}_optical_frame" if tf_part
-                                else f"{frame_id}_optical_frame"))
+        channels.append(
+            Channel(
+                stream, sensor, ns, f"{frame_id}_{tf_part}_optical_frame" if tf_part else f"{frame_id}_optical_frame"
+            )
+        )
     return channels
 
 
@@ -112,8 +119,10 @@ def _calibration_file(path: str, channel: Channel, channels: Sequence[Channel]) 
         return path, 0
     if len({s for s, _ in cameras}) == 1:  # a rig of one stream: the file's cameras 0 and 1 (stereo.yml, Kalibr)
         return path, channel.sensor
-    raise ValueError(f"calibration: {path} is one file but the device publishes {len(cameras)} cameras; "
-                     f"give a folder with one <namespace>.yaml per camera ({', '.join(c.namespace for c in channels)})")
+    raise ValueError(
+        f"calibration: {path} is one file but the device publishes {len(cameras)} cameras; "
+        f"give a folder with one <namespace>.yaml per camera ({', '.join(c.namespace for c in channels)})"
+    )
 
 
 def _uncalibrated_info(width: int, height: int) -> Any:
@@ -123,8 +132,9 @@ def _uncalibrated_info(width: int, height: int) -> Any:
     return info
 
 
-def attach_camera_info(channels: Sequence[Channel], frames: Any, device: Any, calibration: Optional[str],
-                       warn: Warn) -> None:
+def attach_camera_info(
+    channels: Sequence[Channel], frames: Any, device: Any, calibration: Optional[str], warn: Warn
+) -> None:
     """Each channel's CameraInfo: the calibration file's (size checked), else the device's, else uncalibrated."""
     sizes = {(f.stream, int(f.sensor)): (int(f.width), int(f.height)) for f in frames}
     by_key = {(c.stream, c.sensor): c for c in channels}
@@ -138,16 +148,20 @@ def attach_camera_info(channels: Sequence[Channel], frames: Any, device: Any, ca
             if path is not None:
                 camera = stereorig.load_camera(path, index)
                 if camera.size != (width, height):
-                    raise ValueError(f"calibration: {path} is for {camera.width}x{camera.height} images but the "
-                                     f"{channel.topic('image_raw')} frames are {width}x{height}")
+                    raise ValueError(
+                        f"calibration: {path} is for {camera.width}x{camera.height} images but the "
+                        f"{channel.topic('image_raw')} frames are {width}x{height}"
+                    )
         if camera is None and channel.sensor == 0:
             try:
                 camera = device.intrinsics(channel.stream)
             except stereorig.DeviceError as error:
                 warn(f"{channel.topic('camera_info')}: no calibration ({error})")
             if camera is not None and camera.size != (width, height):
-                warn(f"{channel.topic('camera_info')}: the device's intrinsics are for {camera.width}x"
-                     f"{camera.height}, not {width}x{height}: published uncalibrated")
+                warn(
+                    f"{channel.topic('camera_info')}: the device's intrinsics are for {camera.width}x"
+                    f"{camera.height}, not {width}x{height}: published uncalibrated"
+                )
                 camera = None
         if camera is None:
             warn(f"{channel.topic('camera_info')}: uncalibrated (all-zero K, D, R, P)")
@@ -191,8 +205,10 @@ class FrameMessages:
         for frame in frames:
             channel = self._by_key.get((frame.stream, int(frame.sensor)))
             if channel is None:
-                raise ValueError(f"frame set: a {frame.stream} frame of sensor {frame.sensor} that the first set "
-                                 f"did not have (the device changed its streams)")
+                raise ValueError(
+                    f"frame set: a {frame.stream} frame of sensor {frame.sensor} that the first set "
+                    f"did not have (the device changed its streams)"
+                )
             reference = left.get(frame.stream, frame)  # a rig pair: the left frame's stamp on both sides
             stamp_ns = channel.stamps.next(self.mapper.to_ros_ns(reference.timestamp))
             stamp = stamp_of(stamp_ns)

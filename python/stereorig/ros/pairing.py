@@ -4,6 +4,7 @@ Two frames pair when each is the other's nearest in time and they are at most ``
 nearest neighbours, so every frame is in at most one pair and a dropped frame on one side does not shift the
 pairing of the frames after it (as a greedy "next right frame" would).
 """
+
 from __future__ import annotations
 
 import bisect
@@ -27,12 +28,17 @@ class Pairing:
         return np.array([abs(r - left) for left, r in self.pairs], dtype=np.float64) * 1e-9
 
     def summary(self) -> str:
-        """"12 pairs, skew median 3.000 ms, max 3.000 ms; unpaired: 1 left, 0 right"."""
+        """ "12 pairs, skew median 3.000 ms, max 3.000 ms; unpaired: 1 left, 0 right"."""
         skews = self.skews
-        timing = (f"skew median {1e3 * float(np.median(skews)):.3f} ms, max {1e3 * float(skews.max()):.3f} ms"
-                  if skews.size else "no skew to report")
-        return (f"{len(self.pairs)} pairs, {timing}; unpaired: {len(self.unpaired_left)} left, "
-                f"{len(self.unpaired_right)} right")
+        timing = (
+            f"skew median {1e3 * float(np.median(skews)):.3f} ms, max {1e3 * float(skews.max()):.3f} ms"
+            if skews.size
+            else "no skew to report"
+        )
+        return (
+            f"{len(self.pairs)} pairs, {timing}; unpaired: {len(self.unpaired_left)} left, "
+            f"{len(self.unpaired_right)} right"
+        )
 
 
 def _nearest(sorted_stamps: Sequence[int], stamp: int) -> int:

@@ -4,6 +4,7 @@ Matches Debian's image_proc (image_geometry + debayer) on purpose, so the node i
 maps as cv::initUndistortRectifyMap(K, D, R, P) in fixed point, bilinear remap, black outside, and the
 grey image taken *before* rectification with OpenCV's integer RGB->grey weights.
 """
+
 from __future__ import annotations
 
 from typing import Any, Optional
@@ -28,9 +29,18 @@ def _message_key(info: Any) -> tuple[Any, ...]:
     them takes microseconds where building the CameraModel to compare its fields took ~0.2 ms on every frame."""
     roi = getattr(info, "roi", None)
     box = None if roi is None else (roi.x_offset, roi.y_offset, roi.width, roi.height)
-    return (info.width, info.height, info.distortion_model, tuple(_field(info, "D")), tuple(_field(info, "K")),
-            tuple(_field(info, "R")), tuple(_field(info, "P")), getattr(info, "binning_x", 0),
-            getattr(info, "binning_y", 0), box)
+    return (
+        info.width,
+        info.height,
+        info.distortion_model,
+        tuple(_field(info, "D")),
+        tuple(_field(info, "K")),
+        tuple(_field(info, "R")),
+        tuple(_field(info, "P")),
+        getattr(info, "binning_x", 0),
+        getattr(info, "binning_y", 0),
+        box,
+    )
 
 
 class CameraInfoRectifier:
@@ -69,8 +79,10 @@ class CameraInfoRectifier:
         if self.camera is None:
             raise ValueError("image: no camera_info received yet to rectify it with")
         if image.shape[1] != self.camera.width or image.shape[0] != self.camera.height:
-            raise ValueError(f"image: size {image.shape[1]}x{image.shape[0]} differs from camera_info's "
-                             f"{self.camera.width}x{self.camera.height}")
+            raise ValueError(
+                f"image: size {image.shape[1]}x{image.shape[0]} differs from camera_info's "
+                f"{self.camera.width}x{self.camera.height}"
+            )
         if self._undistorter is None:
             return np.array(image)
         return self._undistorter(np.ascontiguousarray(image))

@@ -25,6 +25,7 @@ clock), the sample is just ``ros_now - monotonic_now``: no latency is estimated,
 instants. ``clock="auto"`` takes that case when the first frame's device time is within ``HOST_CLOCK_MATCH``
 seconds before its arrival; ``clock="device"`` or ``"host"`` forces either.
 """
+
 from __future__ import annotations
 
 import math
@@ -63,8 +64,7 @@ class StampMapper:
 
     def update(self, device_time: float, host_time: float, ros_minus_host: float) -> None:
         """One frame's sample: its device and arrival (CLOCK_MONOTONIC) times, and ROS minus monotonic now."""
-        for name, value in (("device_time", device_time), ("host_time", host_time),
-                            ("ros_minus_host", ros_minus_host)):
+        for name, value in (("device_time", device_time), ("host_time", host_time), ("ros_minus_host", ros_minus_host)):
             if not math.isfinite(value):
                 raise ValueError(f"{name}: expected a finite number of seconds, got {value!r}")
         if self.clock == "auto":

@@ -8,6 +8,7 @@ Conventions follow Debian's stereo_image_proc (1.17) so the node is a drop-in:
   * points2 is organized (H x W), fields x y z rgb (float32; rgb is 0x00RRGGBB reinterpreted as a float),
     x y z NaN where there is no disparity, in the left camera's optical frame.
 """
+
 from __future__ import annotations
 
 import sys
@@ -48,14 +49,19 @@ def reprojection_matrix(P_left: npt.ArrayLike, P_right: npt.ArrayLike) -> npt.ND
     fx, baseline, _ = stereo_geometry(P_left, P_right)
     fy, cx, cy = float(left[1, 1]), float(left[0, 2]), float(left[1, 2])
     # Scaled by fy so that Y carries fx / fy (non-square pixels), as image_geometry's Q does.
-    return np.array([[fy * baseline, 0.0, 0.0, -fy * cx * baseline],
-                     [0.0, fx * baseline, 0.0, -fx * cy * baseline],
-                     [0.0, 0.0, 0.0, fx * fy * baseline],
-                     [0.0, 0.0, fy, 0.0]])
+    return np.array(
+        [
+            [fy * baseline, 0.0, 0.0, -fy * cx * baseline],
+            [0.0, fx * baseline, 0.0, -fx * cy * baseline],
+            [0.0, 0.0, 0.0, fx * fy * baseline],
+            [0.0, 0.0, fy, 0.0],
+        ]
+    )
 
 
-def disparity_to_ros(disparity: npt.NDArray[np.float32], min_disparity: int, cx_offset: float
-                     ) -> npt.NDArray[np.float32]:
+def disparity_to_ros(
+    disparity: npt.NDArray[np.float32], min_disparity: int, cx_offset: float
+) -> npt.NDArray[np.float32]:
     """The DisparityImage image of a disparity with the offset removed and NaN invalid: a copy whose invalid
     pixels hold min_disparity - 1 - cx_offset."""
     ros = np.array(disparity, dtype=np.float32)
@@ -81,8 +87,9 @@ def pack_rgb(colour: npt.NDArray[np.uint8]) -> npt.NDArray[np.float32]:
     return packed.view(np.float32)
 
 
-def point_cloud_fields(disparity: npt.NDArray[np.float32], Q: npt.NDArray[np.float64],
-                       colour: npt.NDArray[np.uint8]) -> dict[str, Any]:
+def point_cloud_fields(
+    disparity: npt.NDArray[np.float32], Q: npt.NDArray[np.float64], colour: npt.NDArray[np.uint8]
+) -> dict[str, Any]:
     """PointCloud2 fields (no header, ``fields`` as (name, offset) pairs of FLOAT32) of a disparity with NaN
     invalid (offset removed, see ``disparity_to_ros``) and the rectified left image it belongs to."""
     if colour.shape[:2] != disparity.shape:
@@ -91,5 +98,13 @@ def point_cloud_fields(disparity: npt.NDArray[np.float32], Q: npt.NDArray[np.flo
     cloud = np.empty((height, width, 4), np.float32)
     cloud[..., :3] = reproject_image_to_3d(np.ascontiguousarray(disparity, dtype=np.float32), Q)
     cloud[..., 3] = pack_rgb(colour)
-    return {"height": height, "width": width, "fields": POINT_FIELDS, "is_bigendian": sys.byteorder == "big",
-            "point_step": POINT_STEP, "row_step": POINT_STEP * width, "data": cloud.tobytes(), "is_dense": False}
+    return {
+        "height": height,
+        "width": width,
+        "fields": POINT_FIELDS,
+        "is_bigendian": sys.byteorder == "big",
+        "point_step": POINT_STEP,
+        "row_step": POINT_STEP * width,
+        "data": cloud.tobytes(),
+        "is_dense": False,
+    }

@@ -16,6 +16,7 @@ points2. 16-bit frames (mono16, 16UC1) are matched at full depth: StereoSGM take
 ``image_rect`` is then mono16 as image_proc passes mono16 through, and points2's grey colour is the rectified
 left image shifted by those same used bits (stereorig.ros.debayer.to_8bit).
 """
+
 from __future__ import annotations
 
 import sys
@@ -23,6 +24,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
+
 # Debian's ROS Python has no type information, and mypy may not see it at all (venvs): typed as Any.
 import message_filters  # type: ignore[import-not-found,import-untyped,unused-ignore]
 import rospy  # type: ignore[import-not-found,import-untyped,unused-ignore]
@@ -33,14 +35,33 @@ from stereorig import StereoSGM
 from stereorig.ros.conversions import image_to_numpy, numpy_to_image
 from stereorig.ros.debayer import BAYER, MONO16, to_8bit, to_colour, to_gray, used_bits_shift
 from stereorig.ros.rectify import CameraInfoRectifier
-from stereorig.ros.stereo import (disparity_to_ros, point_cloud_fields, reprojection_matrix, stereo_geometry,
-                                  valid_window)
+from stereorig.ros.stereo import (
+    disparity_to_ros,
+    point_cloud_fields,
+    reprojection_matrix,
+    stereo_geometry,
+    valid_window,
+)
 
 INPUT_ENCODINGS = ("mono8", "rgb8", "bgr8") + BAYER + MONO16
 # Private parameter -> StereoSGM keyword; absent parameters keep the matcher's own defaults.
-MATCHER_PARAMETERS = ("min_disparity", "num_disparities", "paths", "p1", "p2", "p2_gradient", "intensity_weight",
-                      "intensity_truncation", "uniqueness", "lr_check", "subpixel", "speckle_size",
-                      "speckle_range", "fill", "num_threads")
+MATCHER_PARAMETERS = (
+    "min_disparity",
+    "num_disparities",
+    "paths",
+    "p1",
+    "p2",
+    "p2_gradient",
+    "intensity_weight",
+    "intensity_truncation",
+    "uniqueness",
+    "lr_check",
+    "subpixel",
+    "speckle_size",
+    "speckle_range",
+    "fill",
+    "num_threads",
+)
 # StereoSGM's sub-pixel disparities are continuous; stereo_image_proc reports OpenCV's 1/16 px steps.
 DELTA_D = 1.0 / 16.0
 
@@ -57,8 +78,7 @@ def _grey_for_matching(raw: npt.NDArray[Any], encoding: str) -> npt.NDArray[Any]
     return raw if encoding in MONO16 else to_gray(raw, encoding)
 
 
-def _colour(rectify: Any, raw: npt.NDArray[Any], rect_gray: npt.NDArray[Any], encoding: str
-            ) -> npt.NDArray[np.uint8]:
+def _colour(rectify: Any, raw: npt.NDArray[Any], rect_gray: npt.NDArray[Any], encoding: str) -> npt.NDArray[np.uint8]:
     """points2's colour: the rectified left image as RGB, or grey for mono frames (16-bit ones reduced to 8)."""
     if encoding in MONO16:
         return to_8bit(rect_gray, used_bits_shift(rect_gray))
@@ -77,16 +97,18 @@ class Side:
         self.rectifier = CameraInfoRectifier()
         self.publisher = rospy.Publisher(f"{name}/image_rect", Image, queue_size=queue_size)
         # Large receive buffers: rospy's default (64 KiB) makes big images lag behind on TCP.
-        self.subscribers = [message_filters.Subscriber(f"{name}/image_raw", Image, queue_size=queue_size,
-                                                       buff_size=1 << 24),
-                            message_filters.Subscriber(f"{name}/camera_info", CameraInfo, queue_size=queue_size)]
+        self.subscribers = [
+            message_filters.Subscriber(f"{name}/image_raw", Image, queue_size=queue_size, buff_size=1 << 24),
+            message_filters.Subscriber(f"{name}/camera_info", CameraInfo, queue_size=queue_size),
+        ]
 
     def rectified_gray(self, image_msg: Image, info_msg: CameraInfo) -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
         """(raw, rectified grey: mono8, or uint16 for 16-bit input) of a frame; publishes the grey one if anyone
         listens."""
         if image_msg.encoding not in INPUT_ENCODINGS:
-            raise ValueError(f"{self.name}/image_raw.encoding: expected one of {INPUT_ENCODINGS}, "
-                             f"got {image_msg.encoding!r}")
+            raise ValueError(
+                f"{self.name}/image_raw.encoding: expected one of {INPUT_ENCODINGS}, got {image_msg.encoding!r}"
+            )
         self.rectifier.update(info_msg)
         raw = image_to_numpy(image_msg)
         gray = self.rectifier.rectify(_grey_for_matching(raw, image_msg.encoding))
@@ -123,11 +145,14 @@ class StereoNode:
         if not (want_disparity or want_points):
             return
         if gray_left.shape != gray_right.shape:
-            raise ValueError(f"right/image_raw: size {gray_right.shape[::-1]} differs from the left's "
-                             f"{gray_left.shape[::-1]}")
+            raise ValueError(
+                f"right/image_raw: size {gray_right.shape[::-1]} differs from the left's {gray_left.shape[::-1]}"
+            )
         if gray_left.dtype != gray_right.dtype:  # the matcher compares intensities: one depth for both
-            raise ValueError(f"right/image_raw.encoding: {right_image.encoding!r} has another bit depth than the "
-                             f"left's {left_image.encoding!r}")
+            raise ValueError(
+                f"right/image_raw.encoding: {right_image.encoding!r} has another bit depth than the "
+                f"left's {left_image.encoding!r}"
+            )
         f, baseline, cx_offset = stereo_geometry(left_info.P, right_info.P)
         disparity = self._matcher.compute(gray_left, gray_right)
         disparity -= np.float32(cx_offset)  # NaN stays NaN
@@ -137,8 +162,9 @@ class StereoNode:
             colour = _colour(self._left.rectifier.rectify, raw_left, gray_left, left_image.encoding)
             self._pub_points.publish(self._points_msg(disparity, colour, left_info, right_info, left_image.header))
 
-    def _disparity_msg(self, disparity: npt.NDArray[np.float32], cx_offset: float, f: float, baseline: float,
-                       header: Any) -> DisparityImage:
+    def _disparity_msg(
+        self, disparity: npt.NDArray[np.float32], cx_offset: float, f: float, baseline: float, header: Any
+    ) -> DisparityImage:
         msg = DisparityImage()
         msg.header = header
         low = self._matcher.min_disparity
@@ -152,13 +178,20 @@ class StereoNode:
         return msg
 
     @staticmethod
-    def _points_msg(disparity: npt.NDArray[np.float32], colour: npt.NDArray[np.uint8], left_info: CameraInfo,
-                    right_info: CameraInfo, header: Any) -> PointCloud2:
+    def _points_msg(
+        disparity: npt.NDArray[np.float32],
+        colour: npt.NDArray[np.uint8],
+        left_info: CameraInfo,
+        right_info: CameraInfo,
+        header: Any,
+    ) -> PointCloud2:
         fields = point_cloud_fields(disparity, reprojection_matrix(left_info.P, right_info.P), colour)
         msg = PointCloud2()
         msg.header = header
-        msg.fields = [PointField(name=name, offset=offset, datatype=PointField.FLOAT32, count=1)
-                      for name, offset in fields.pop("fields")]
+        msg.fields = [
+            PointField(name=name, offset=offset, datatype=PointField.FLOAT32, count=1)
+            for name, offset in fields.pop("fields")
+        ]
         for key, value in fields.items():
             setattr(msg, key, value)
         return msg
@@ -167,8 +200,11 @@ class StereoNode:
 def main(argv: Optional[Sequence[str]] = None) -> None:
     args = list(sys.argv if argv is None else argv)
     rospy.init_node("stereorig_stereo", argv=args)
-    StereoNode(matcher_from_parameters(), approximate_sync=bool(rospy.get_param("~approximate_sync", False)),
-               queue_size=int(rospy.get_param("~queue_size", 5)))
+    StereoNode(
+        matcher_from_parameters(),
+        approximate_sync=bool(rospy.get_param("~approximate_sync", False)),
+        queue_size=int(rospy.get_param("~queue_size", 5)),
+    )
     rospy.spin()
 
 

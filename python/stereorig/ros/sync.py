@@ -6,6 +6,7 @@ the callback runs in the thread of the message that completes the set, one set a
 cost per message: that one intersects every queue as a set and reads the ROS clock on each message, for a
 reset option we do not use. On a per-frame latency budget of a few milliseconds that bookkeeping showed.
 """
+
 from __future__ import annotations
 
 import threading

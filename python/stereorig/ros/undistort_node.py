@@ -11,6 +11,7 @@ publishes, with the input's header:
   ``camera_info_rect``  the rectified camera: K = P[:3, :3], no distortion, R = I, the same P
 Each image is computed only while it has subscribers.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -20,6 +21,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
+
 # Debian's ROS Python has no type information, and mypy may not see it at all (venvs): typed as Any.
 import rospy  # type: ignore[import-not-found,import-untyped,unused-ignore]
 from sensor_msgs.msg import CameraInfo, Image  # type: ignore[import-not-found,import-untyped,unused-ignore]
@@ -84,10 +86,11 @@ class UndistortNode:
         # publisher sends each message as soon as it is written instead of holding back its last partial
         # segment (Nagle) until the previous ones are acknowledged; a latency cost on every frame otherwise.
         self._subscribers = [
-            rospy.Subscriber("image_raw", Image, self._sync.input(0), queue_size=queue_size, buff_size=1 << 24,
-                             tcp_nodelay=True),
-            rospy.Subscriber("camera_info", CameraInfo, self._sync.input(1), queue_size=queue_size,
-                             tcp_nodelay=True)]
+            rospy.Subscriber(
+                "image_raw", Image, self._sync.input(0), queue_size=queue_size, buff_size=1 << 24, tcp_nodelay=True
+            ),
+            rospy.Subscriber("camera_info", CameraInfo, self._sync.input(1), queue_size=queue_size, tcp_nodelay=True),
+        ]
 
     def _on_frame(self, image_msg: Image, info_msg: CameraInfo) -> None:
         try:

@@ -8,6 +8,7 @@ seen: the mean displacement of the corners both detections share. For a rig a fr
 camera saw its board move more than ``min_motion`` px (a camera that did not see the board says nothing).
 Frames without a board (in any camera) are never kept.
 """
+
 from __future__ import annotations
 
 import math
@@ -31,8 +32,10 @@ class Selection:
     repeated: int = 0
 
     def summary(self, total: int, min_motion: float) -> str:
-        return (f"{total} frames: {len(self.kept)} views kept, {self.repeated} within {min_motion:g} px of a kept "
-                f"view, {self.no_board} without the board")
+        return (
+            f"{total} frames: {len(self.kept)} views kept, {self.repeated} within {min_motion:g} px of a kept "
+            f"view, {self.no_board} without the board"
+        )
 
 
 Corners = Optional[Dict[int, npt.NDArray[np.float64]]]
@@ -59,8 +62,9 @@ def motion(a: Corners, b: Corners) -> float:
     return float(np.mean(np.linalg.norm(pa - pb, axis=1)))
 
 
-def select_views(cameras: Sequence[Sequence[npt.NDArray[Any]]], target: Any, min_motion: float,
-                 threads: int = 0) -> Selection:
+def select_views(
+    cameras: Sequence[Sequence[npt.NDArray[Any]]], target: Any, min_motion: float, threads: int = 0
+) -> Selection:
     """Frames to keep out of ``cameras[c][i]`` (camera c's image of frame i; one list per camera, equally long).
     ``min_motion`` 0 turns the rule off: every frame with a board is kept."""
     if not min_motion >= 0:
@@ -75,8 +79,9 @@ def select_views(cameras: Sequence[Sequence[npt.NDArray[Any]]], target: Any, min
         if all(c is None for c in view):
             selection.no_board += 1
             continue
-        if min_motion == 0 or all(max(motion(a, detections[c][k]) for c, a in enumerate(view)) > min_motion
-                                  for k in selection.kept):
+        if min_motion == 0 or all(
+            max(motion(a, detections[c][k]) for c, a in enumerate(view)) > min_motion for k in selection.kept
+        ):
             selection.kept.append(i)
         else:
             selection.repeated += 1

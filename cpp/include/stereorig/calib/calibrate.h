@@ -25,25 +25,25 @@ struct CalibrateOptions {
   // Radial coefficients estimated, ROS's -k: -1 = all of the model's (plumb_bob 3, rational_polynomial 6,
   // equidistant 4); fewer hold the higher ones at zero (k1, k2, k3, k4, k5, k6 in that order).
   int num_radial = -1;
-  std::vector<std::string> fixed;  // parameter names ("fx", "k3", ...) held at their initial value
+  std::vector<std::string> fixed;      // parameter names ("fx", "k3", ...) held at their initial value
   std::optional<CameraModel> initial;  // initial guess (like CALIB_USE_INTRINSIC_GUESS); model must match
   RobustLoss loss = RobustLoss::kNone;
-  double loss_scale = 1.0;      // pixels: residual norm where the robust loss starts to down-weight
-  double reject_outliers = 0;   // > 0: drop corners whose residual norm exceeds this many sigma, re-solve
+  double loss_scale = 1.0;     // pixels: residual norm where the robust loss starts to down-weight
+  double reject_outliers = 0;  // > 0: drop corners whose residual norm exceeds this many sigma, re-solve
   int max_iterations = 200;
   int threads = 0;  // Ceres threads; 0 = chosen from the problem size
 };
 
 struct RejectedCorner {
   int view = 0;
-  int index = 0;          // index into that view's points
-  double residual = 0;    // norm of the residual when it was rejected, pixels
+  int index = 0;        // index into that view's points
+  double residual = 0;  // norm of the residual when it was rejected, pixels
 };
 
 struct CameraCalibrationResult {
   CameraModel camera;
-  double rms = 0;                      // sqrt(mean squared residual norm) over kept corners, pixels
-  std::vector<double> per_view_rms;    // over each view's kept corners
+  double rms = 0;                    // sqrt(mean squared residual norm) over kept corners, pixels
+  std::vector<double> per_view_rms;  // over each view's kept corners
   std::vector<Rigid3d> cam_from_board;
   std::vector<std::vector<Eigen::Vector2d>> residuals;  // projected - observed, every corner
   std::vector<std::vector<bool>> inliers;               // false: rejected

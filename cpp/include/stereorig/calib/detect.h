@@ -3,8 +3,9 @@
 //
 // Chessboards are found by both OpenCV detectors (findChessboardCornersSB and the classic
 // findChessboardCorners); each candidate is refined by the same point-symmetry refiner and the one whose
-// corners agree best with their local grid is kept (grid_residual below). ChArUco boards are found by OpenCV's aruco markers and refined the same way.
-// Corner ids follow Target::ObjectPoints(); see CanonicalOrder below for the stable origin.
+// corners agree best with their local grid is kept (grid_residual below). ChArUco boards are found by OpenCV's aruco
+// markers and refined the same way. Corner ids follow Target::ObjectPoints(); see CanonicalOrder below for the stable
+// origin.
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
@@ -17,9 +18,9 @@
 namespace stereorig {
 
 struct DetectOptions {
-  bool refine = true;             // sub-pixel refinement (false: the detector's own corners, canonically ordered)
-  bool use_sb = true;             // try cv::findChessboardCornersSB
-  bool use_classic = true;        // try cv::findChessboardCorners
+  bool refine = true;       // sub-pixel refinement (false: the detector's own corners, canonically ordered)
+  bool use_sb = true;       // try cv::findChessboardCornersSB
+  bool use_classic = true;  // try cv::findChessboardCorners
   // Refinement window radius as a fraction of the local apparent square side at each corner (the distance to
   // the nearest grid neighbour, pixels); the Gaussian weight's sigma is half the radius, cut at the radius.
   // 0.7 was best on OpenCV's left/right sample sets (0.5: +0.005 px calibration RMS; 1.0 reaches the next

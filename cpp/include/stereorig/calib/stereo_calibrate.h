@@ -33,13 +33,13 @@ struct DroppedPair {
 
 struct StereoCalibrationResult {
   CameraModel left, right;
-  Rigid3d right_from_left;  // OpenCV's R, T
+  Rigid3d right_from_left;                      // OpenCV's R, T
   Eigen::Matrix3d E = Eigen::Matrix3d::Zero();  // [T]x R
   Eigen::Matrix3d F = Eigen::Matrix3d::Zero();  // K2^-T E K1^-1, F(2,2) = 1 when possible
   double rms = 0;                               // over the corners of both images
   double rms_left = 0, rms_right = 0;
-  std::vector<int> pairs;              // indices (into the inputs) of the pairs used
-  std::vector<double> per_pair_rms;    // per used pair, both images
+  std::vector<int> pairs;                     // indices (into the inputs) of the pairs used
+  std::vector<double> per_pair_rms;           // per used pair, both images
   std::vector<double> per_pair_epipolar_rms;  // distance of right ideal points to their epipolar lines, px
   std::vector<Rigid3d> left_from_board;
   std::vector<DroppedPair> dropped;

@@ -39,7 +39,8 @@ Rigid3d PoseFromHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& H);
 // board corners: u_d - u = (u - cx) (k1 r^2 + k2 r^4) for the Brown-Conrady models, theta_d - theta =
 // theta (k1 theta^2 + k2 theta^4) for the equidistant one. Returns NumDistortion(model) coefficients
 // (k1, k2 filled, the rest zero); all zero when the fit is not better than no distortion.
-std::vector<double> InitialDistortion(ModelId model, const Eigen::Matrix3d& K, const std::vector<Rigid3d>& cam_from_board,
+std::vector<double> InitialDistortion(ModelId model, const Eigen::Matrix3d& K,
+                                      const std::vector<Rigid3d>& cam_from_board,
                                       const std::vector<std::vector<Eigen::Vector3d>>& object_points,
                                       const std::vector<std::vector<Eigen::Vector2d>>& image_points, int num_radial);
 

@@ -58,6 +58,7 @@ CameraModel LoadCamera(const std::string& path, int index = 0);
 // Kalibr and k3 != 0, ROS and several cameras, a model the format lacks).
 void SaveCalibration(const Calibration& calib, const std::string& path,
                      CalibrationFormat format = CalibrationFormat::kAuto);
-void SaveCamera(const CameraModel& camera, const std::string& path, CalibrationFormat format = CalibrationFormat::kAuto);
+void SaveCamera(const CameraModel& camera, const std::string& path,
+                CalibrationFormat format = CalibrationFormat::kAuto);
 
 }  // namespace stereorig

@@ -38,7 +38,7 @@ class Undistorter {
   CameraModel camera_;
   Eigen::Matrix3d new_K_;
   cv::Size new_size_;
-  cv::Mat map_x_, map_y_;      // float maps, as cv::initUndistortRectifyMap
+  cv::Mat map_x_, map_y_;       // float maps, as cv::initUndistortRectifyMap
   cv::Mat fixed_xy_, fixed_a_;  // the same as CV_16SC2 + CV_16UC1 for remap
 };
 

@@ -48,19 +48,19 @@ struct DepthCorrection {
 };
 
 struct DepthCorrectionOptions {
-  int degree = 2;              // 1: z_true = a + b z; 2: + c z^2
-  double reject_sigma = 3.0;   // > 0: drop samples whose residual exceeds this many robust sigmas, re-fit (mixed
-                               // pixels at the board's border, flying pixels); 0 keeps every sample
+  int degree = 2;             // 1: z_true = a + b z; 2: + c z^2
+  double reject_sigma = 3.0;  // > 0: drop samples whose residual exceeds this many robust sigmas, re-fit (mixed
+                              // pixels at the board's border, flying pixels); 0 keeps every sample
   int max_rejection_passes = 5;
 };
 
 struct DepthCorrectionFit {
   DepthCorrection correction;
   int degree = 2;
-  std::size_t samples = 0;   // used (after rejection)
+  std::size_t samples = 0;  // used (after rejection)
   std::size_t rejected = 0;
-  double rms_before = 0;     // sqrt(mean (z_true - z)^2) over the used samples, metres
-  double rms_after = 0;      // sqrt(mean (z_true - correction(z))^2): the fit's residual, metres
+  double rms_before = 0;        // sqrt(mean (z_true - z)^2) over the used samples, metres
+  double rms_after = 0;         // sqrt(mean (z_true - correction(z))^2): the fit's residual, metres
   double z_min = 0, z_max = 0;  // measured-depth range the fit saw (extrapolate beyond it with care)
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of (a, b, c); zero row/col for c when degree == 1
   // Per plane view (FitDepthCorrectionFromPlanes only; empty for the sample fit): samples used, median true
@@ -78,7 +78,7 @@ DepthCorrectionFit FitDepthCorrection(const double* z_measured, const double* z_
 // The plane of a chessboard in one depth view: its pose in the IR camera frame (the IR calibration's
 // cam_from_board) and the board-frame rectangle (metres, z = 0) over which the depth image is compared.
 struct PlaneView {
-  cv::Mat depth;              // CV_16U mm or CV_32F m, the depth camera's size
+  cv::Mat depth;  // CV_16U mm or CV_32F m, the depth camera's size
   Rigid3d ir_from_board;
   Eigen::Vector2d region_min = Eigen::Vector2d::Zero();  // board frame, metres
   Eigen::Vector2d region_max = Eigen::Vector2d::Zero();
@@ -117,8 +117,8 @@ struct DepthCameraCalibration {
 };
 
 struct DepthCalibrateOptions {
-  CalibrateOptions ir;     // mono calibration of the IR camera (model, fixes, ...)
-  CalibrateOptions color;  // of the colour camera
+  CalibrateOptions ir;            // mono calibration of the IR camera (model, fixes, ...)
+  CalibrateOptions color;         // of the colour camera
   StereoCalibrateOptions stereo;  // the joint step; its left/right options are taken from ir/color above
   Eigen::Vector2d depth_offset = Eigen::Vector2d::Zero();
 };

@@ -20,7 +20,11 @@ struct DepthView {
 
   static DepthView Uint16(const std::uint16_t* data, int width, int height, std::size_t stride_bytes = 0,
                           double metres_per_unit = 0.001) {
-    return {data, width, height, stride_bytes ? stride_bytes : sizeof(std::uint16_t) * width, DepthEncoding::kUint16,
+    return {data,
+            width,
+            height,
+            stride_bytes ? stride_bytes : sizeof(std::uint16_t) * width,
+            DepthEncoding::kUint16,
             metres_per_unit};
   }
   static DepthView Float32(const float* data, int width, int height, std::size_t stride_bytes = 0) {

@@ -20,10 +20,10 @@ double DepthUncertainty(double z, double focal_px, double baseline, double sigma
 double DepthQuantizationStep(double z, double focal_px, double baseline, double disparity_step = 0.125);
 
 struct DepthErrorModel {
-  double focal_px = 580.0;       // f (px) of the triangulation (IR camera / rectified P1(0,0))
-  double baseline = 0.075;       // b (m)
-  double sigma_disparity = 0.07; // px; about 4 cm at 5 m for the Kinect geometry (Khoshelham 2012's maximum)
-  double disparity_step = 0.125; // px; 0 for a sensor without disparity quantization
+  double focal_px = 580.0;        // f (px) of the triangulation (IR camera / rectified P1(0,0))
+  double baseline = 0.075;        // b (m)
+  double sigma_disparity = 0.07;  // px; about 4 cm at 5 m for the Kinect geometry (Khoshelham 2012's maximum)
+  double disparity_step = 0.125;  // px; 0 for a sensor without disparity quantization
 
   // Throws InvalidArgument naming the field that is out of range.
   void Validate() const;

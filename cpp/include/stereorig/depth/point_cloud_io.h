@@ -12,11 +12,11 @@
 namespace stereorig {
 
 struct PointCloudView {
-  const float* xyz = nullptr;          // count x 3
-  const std::uint8_t* rgb = nullptr;   // count x 3 (R, G, B) or null
-  const float* normals = nullptr;      // count x 3 or null
-  std::size_t width = 0;               // count = width * height
-  std::size_t height = 1;              // > 1: an organized cloud (row-major)
+  const float* xyz = nullptr;         // count x 3
+  const std::uint8_t* rgb = nullptr;  // count x 3 (R, G, B) or null
+  const float* normals = nullptr;     // count x 3 or null
+  std::size_t width = 0;              // count = width * height
+  std::size_t height = 1;             // > 1: an organized cloud (row-major)
   std::size_t count() const { return width * height; }
 };
 

@@ -28,8 +28,8 @@ struct SceneBox {
 
 // What a ray hits first.
 struct SceneHit {
-  double t = 0.0;               // ray parameter: point = origin + t * direction
-  Eigen::Vector3d normal;       // unit surface normal in the world frame, facing the ray's origin
+  double t = 0.0;          // ray parameter: point = origin + t * direction
+  Eigen::Vector3d normal;  // unit surface normal in the world frame, facing the ray's origin
   double albedo = 1.0;
 };
 
@@ -46,11 +46,10 @@ class Scene {
   bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min, double t_max,
                  SceneHit* hit) const;
   // True when anything lies on the segment origin + t * direction, t in (t_min, t_max) (shadow rays).
-  bool Occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min,
-                double t_max) const;
+  bool Occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min, double t_max) const;
 
  private:
-  std::vector<ScenePlane> planes_;   // normals normalized on insertion
+  std::vector<ScenePlane> planes_;  // normals normalized on insertion
   std::vector<SceneBox> boxes_;
 };
 

@@ -21,10 +21,10 @@
 namespace stereorig {
 
 struct SpecklePatternOptions {
-  double dot_density = 0.12;   // dots per projector pixel (a Kinect VGA frame shows some 35 000 dots)
-  double dot_sigma = 0.55;     // Gaussian radius of one dot, projector pixels
-  double min_brightness = 0.4; // dot peak brightness is uniform in [min_brightness, 1] (a grey pattern)
-  int oversampling = 4;        // raster samples per projector pixel and axis
+  double dot_density = 0.12;    // dots per projector pixel (a Kinect VGA frame shows some 35 000 dots)
+  double dot_sigma = 0.55;      // Gaussian radius of one dot, projector pixels
+  double min_brightness = 0.4;  // dot peak brightness is uniform in [min_brightness, 1] (a grey pattern)
+  int oversampling = 4;         // raster samples per projector pixel and axis
   std::uint64_t seed = 1;
 };
 
@@ -61,17 +61,17 @@ class SpeckleProjector {
 };
 
 struct SpeckleRenderOptions {
-  int supersampling = 3;          // s x s rays per IR pixel (anti-aliased dots and edges), 1..8
-  double pattern_level = 160.0;   // DN of a full-brightness dot centre on a white surface (before blur)
-  double ambient = 12.0;          // DN of ambient IR light on a white surface
-  double blur_sigma = 0.5;        // Gaussian optics blur in IR pixels; 0 = off
+  int supersampling = 3;         // s x s rays per IR pixel (anti-aliased dots and edges), 1..8
+  double pattern_level = 160.0;  // DN of a full-brightness dot centre on a white surface (before blur)
+  double ambient = 12.0;         // DN of ambient IR light on a white surface
+  double blur_sigma = 0.5;       // Gaussian optics blur in IR pixels; 0 = off
   // Irradiance times cos(incidence) * (falloff_distance / distance to projector)^2; off: constant.
   bool falloff = false;
   double falloff_distance = 1.0;
   double electrons_per_dn = 8.0;  // shot noise: Poisson(DN * electrons_per_dn) / electrons_per_dn; 0 = off
   double read_noise = 0.0;        // Gaussian read noise, DN
   std::uint64_t noise_seed = 1;
-  int num_threads = 0;            // 0 = all hardware threads
+  int num_threads = 0;  // 0 = all hardware threads
 };
 
 struct SpeckleFrame {

@@ -22,24 +22,24 @@ enum class StreamType { kDepth, kColor, kIr };
 // are normalized: colour is always kRgb888; depth is kDepth1mm, kDepth100um or kDepthRaw11 (Kinect's raw
 // 11-bit disparity code, when asked for); IR is kGray16 or kGray8.
 enum class PixelFormat {
-  kDepth1mm,     // uint16, millimetres, 0 = no measurement
-  kDepth100um,   // uint16, units of 100 micrometres, 0 = no measurement
-  kDepthRaw11,   // uint16, Kinect v1 raw disparity code 0..2047 (2047 = no measurement)
-  kRgb888,       // uint8 x3, R G B
-  kYuv422,       // OpenNI2 UYVY
-  kYuyv,         // YUYV 4:2:2
-  kGray8,        // uint8
-  kGray16,       // uint16
-  kJpeg,         // compressed (MJPEG)
-  kBayerGrbg,    // raw Bayer mosaics (V4L2 and Kinect colour)
+  kDepth1mm,    // uint16, millimetres, 0 = no measurement
+  kDepth100um,  // uint16, units of 100 micrometres, 0 = no measurement
+  kDepthRaw11,  // uint16, Kinect v1 raw disparity code 0..2047 (2047 = no measurement)
+  kRgb888,      // uint8 x3, R G B
+  kYuv422,      // OpenNI2 UYVY
+  kYuyv,        // YUYV 4:2:2
+  kGray8,       // uint8
+  kGray16,      // uint16
+  kJpeg,        // compressed (MJPEG)
+  kBayerGrbg,   // raw Bayer mosaics (V4L2 and Kinect colour)
   kBayerRggb,
   kBayerBggr,
   kBayerGbrg,
 };
 
-const char* StreamName(StreamType stream);             // "depth", "color", "ir"
-StreamType StreamFromName(const std::string& name);    // throws InvalidArgument for other names
-const char* PixelFormatName(PixelFormat format);       // "depth_1mm", "depth_100um", "depth_raw11", "rgb888", ...
+const char* StreamName(StreamType stream);           // "depth", "color", "ir"
+StreamType StreamFromName(const std::string& name);  // throws InvalidArgument for other names
+const char* PixelFormatName(PixelFormat format);     // "depth_1mm", "depth_100um", "depth_raw11", "rgb888", ...
 PixelFormat PixelFormatFromName(const std::string& name);
 // Bytes per pixel of an uncompressed format (2 for the 4:2:2 formats); 0 for kJpeg.
 int BytesPerPixel(PixelFormat format);
@@ -66,7 +66,8 @@ struct ModeRequest {
 };
 // Whether an offered rate matches a requested one (requested <= 0: any rate).
 bool FrameRateMatches(double offered, double requested);
-// The first of `modes` matching `request` (the nearest rate when several match); throws DeviceError naming the uri, the stream and the modes offered.
+// The first of `modes` matching `request` (the nearest rate when several match); throws DeviceError naming the uri, the
+// stream and the modes offered.
 VideoMode SelectMode(const std::vector<VideoMode>& modes, const ModeRequest& request, const std::string& uri,
                      StreamType stream);
 
@@ -81,7 +82,7 @@ struct DeviceInfo {
   std::string backend;  // "openni2", "freenect", "v4l2", "playback", ...
   std::string name;     // product name
   std::string vendor;
-  std::string serial;   // may be empty
+  std::string serial;  // may be empty
   std::vector<StreamInfo> streams;
   const StreamInfo* Find(StreamType type) const;
 };
@@ -94,12 +95,12 @@ struct Frame {
   PixelFormat format = PixelFormat::kDepth1mm;
   int width = 0;
   int height = 0;
-  std::size_t stride = 0;                   // bytes per row
+  std::size_t stride = 0;                    // bytes per row
   std::shared_ptr<const std::uint8_t> data;  // first pixel of the first row
-  double timestamp = 0;                     // device clock, seconds (recordings: the recorded device clock)
-  double host_time = 0;                     // host CLOCK_MONOTONIC, seconds, when the frame reached stereorig
-  std::int64_t index = -1;                  // the driver's frame number
-  int sensor = 0;                           // which camera of a multi-camera device (stereo rig: 0 left, 1 right)
+  double timestamp = 0;                      // device clock, seconds (recordings: the recorded device clock)
+  double host_time = 0;                      // host CLOCK_MONOTONIC, seconds, when the frame reached stereorig
+  std::int64_t index = -1;                   // the driver's frame number
+  int sensor = 0;                            // which camera of a multi-camera device (stereo rig: 0 left, 1 right)
   // A header over the pixels (no copy): CV_16UC1, CV_8UC3, CV_8UC1 or CV_8UC2 (4:2:2).
   cv::Mat Mat() const;
 };

@@ -58,10 +58,10 @@ struct FundamentalRansacOptions {
 
 struct FundamentalEstimate {
   Eigen::Matrix3d F = Eigen::Matrix3d::Zero();  // unit Frobenius norm, rank 2
-  std::vector<std::uint8_t> inliers;           // one per match: 1 = inlier (Sampson distance <= threshold)
+  std::vector<std::uint8_t> inliers;            // one per match: 1 = inlier (Sampson distance <= threshold)
   int num_inliers = 0;
-  int iterations = 0;               // minimal samples drawn
-  double rms_sampson_px = 0.0;      // RMS Sampson distance over the inliers
+  int iterations = 0;           // minimal samples drawn
+  double rms_sampson_px = 0.0;  // RMS Sampson distance over the inliers
 };
 
 // Needs >= 8 matches (7 for the samples, 8 for the refit) in general position and at least 8 inliers.
@@ -107,8 +107,8 @@ struct EssentialDecomposition {
 EssentialDecomposition DecomposeEssential(const Eigen::Matrix3d& E);
 
 struct RelativePose {
-  Rigid3d right_from_left;                // |t| = 1: the scale is not observable from matches
-  std::vector<std::uint8_t> in_front;     // per match: used (mask) and triangulated in front of both cameras
+  Rigid3d right_from_left;             // |t| = 1: the scale is not observable from matches
+  std::vector<std::uint8_t> in_front;  // per match: used (mask) and triangulated in front of both cameras
   int num_in_front = 0;
 };
 

@@ -73,7 +73,7 @@ StereoRectifyResult StereoRectify(const CameraModel& left, const CameraModel& ri
                                   const StereoRectifyOptions& options = {});
 
 struct UncalibratedRectification {
-  Eigen::Matrix3d H1, H2;     // pixel homographies for the left and right image (rectified = H * pixel)
+  Eigen::Matrix3d H1, H2;        // pixel homographies for the left and right image (rectified = H * pixel)
   std::vector<uint8_t> inliers;  // per match: 1 when it passed the epipolar-distance threshold and was used
   std::size_t num_inliers = 0;
 };
@@ -104,7 +104,7 @@ class StereoRectifier {
   std::pair<cv::Mat, cv::Mat> operator()(const cv::Mat& left_image, const cv::Mat& right_image) const;
 
   const StereoRectifyResult& rectification() const { return rect_; }
-  const Undistorter& left() const { return left_; }    // maps: left().map_x(), left().map_y()
+  const Undistorter& left() const { return left_; }  // maps: left().map_x(), left().map_y()
   const Undistorter& right() const { return right_; }
 
  private:

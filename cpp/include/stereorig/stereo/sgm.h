@@ -28,14 +28,14 @@ struct StereoMatchOptions {
 };
 
 struct StereoSGMOptions : StereoMatchOptions {
-  int paths = 8;               // 4 (-> <- up down), 5 (+ the two downward diagonals) or 8
-  int census_width = 9;        // odd, census_width * census_height <= 65 (9x7 and 5x5 are the usual ones)
+  int paths = 8;         // 4 (-> <- up down), 5 (+ the two downward diagonals) or 8
+  int census_width = 9;  // odd, census_width * census_height <= 65 (9x7 and 5x5 are the usual ones)
   int census_height = 7;
-  int intensity_weight = 0;    // 0..64: adds (min(|IL - IR|, intensity_truncation) * weight) / 16 to the cost
+  int intensity_weight = 0;  // 0..64: adds (min(|IL - IR|, intensity_truncation) * weight) / 16 to the cost
   int intensity_truncation = 16;
-  int p1 = 7;                  // penalty of a 1-pixel disparity change along a path
-  int p2 = 100;                // penalty of a larger change (>= p1)
-  int p2_gradient = 10;        // > 0: P2 / (1 + |dI| / p2_gradient) along the path, at least p1; 0 = constant
+  int p1 = 7;            // penalty of a 1-pixel disparity change along a path
+  int p2 = 100;          // penalty of a larger change (>= p1)
+  int p2_gradient = 10;  // > 0: P2 / (1 + |dI| / p2_gradient) along the path, at least p1; 0 = constant
   // Rows per aggregation strip; 0 = as many as fit in 1 GiB of path-cost sums (a 20-Mpixel pair with 256
   // disparities then peaks at about 2 GB). Each strip's vertical and diagonal paths start 48 rows outside it,
   // so smaller strips bound memory further at a small cost in accuracy near strip edges.
@@ -43,7 +43,7 @@ struct StereoSGMOptions : StereoMatchOptions {
 };
 
 struct StereoBlockOptions : StereoMatchOptions {
-  int block_size = 9;          // odd, 3..15: SAD over a block_size x block_size window
+  int block_size = 9;  // odd, 3..15: SAD over a block_size x block_size window
 };
 
 // The optional outputs of Compute.

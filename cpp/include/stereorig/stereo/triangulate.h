@@ -14,8 +14,8 @@ namespace stereorig {
 // Linear (DLT) triangulation like cv::triangulatePoints: per match, the null vector (SVD) of the 4x4 system
 // x (p3^T X) - p1^T X = 0, y (p3^T X) - p2^T X = 0 of both views, dehomogenized. A point at infinity (W = 0)
 // becomes NaN. Throws InvalidArgument for unequal sizes or non-finite inputs.
-std::vector<Eigen::Vector3d> TriangulateDLT(const Matrix34d& P_left, const Matrix34d& P_right,
-                                            const Points2d& left, const Points2d& right);
+std::vector<Eigen::Vector3d> TriangulateDLT(const Matrix34d& P_left, const Matrix34d& P_right, const Points2d& left,
+                                            const Points2d& right);
 // Homogeneous result (unit norm, W >= 0 when finite), like cv::triangulatePoints' 4xN output up to scale.
 std::vector<Eigen::Vector4d> TriangulateDLTHomogeneous(const Matrix34d& P_left, const Matrix34d& P_right,
                                                        const Points2d& left, const Points2d& right);
@@ -29,8 +29,8 @@ void CorrectMatches(const Eigen::Matrix3d& F, const Points2d& left, const Points
 // Optimal two-view triangulation: CorrectMatches with the F of (P_left, P_right), then the exact
 // intersection of the corrected rays (DLT). Minimizes the sum of squared reprojection errors in both images,
 // so it is never worse than TriangulateDLT on that measure. Needs finite cameras (left 3x3 block invertible).
-std::vector<Eigen::Vector3d> TriangulateOptimal(const Matrix34d& P_left, const Matrix34d& P_right,
-                                                const Points2d& left, const Points2d& right);
+std::vector<Eigen::Vector3d> TriangulateOptimal(const Matrix34d& P_left, const Matrix34d& P_right, const Points2d& left,
+                                                const Points2d& right);
 
 // F of two finite cameras: F = [e_right]x P_right P_left^+, e_right = P_right C_left (unit Frobenius norm).
 Eigen::Matrix3d FundamentalFromProjections(const Matrix34d& P_left, const Matrix34d& P_right);

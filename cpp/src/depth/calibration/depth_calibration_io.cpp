@@ -37,8 +37,9 @@ std::vector<double> ReadMatrix(const std::string& path, const std::string& key, 
   const int r = io_internal::YamlInt(path, key + ".rows", n["rows"], 1);
   const int c = io_internal::YamlInt(path, key + ".cols", n["cols"], 1);
   if (r != rows || c != cols)
-    Fail(path, key, "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, got " +
-                        std::to_string(r) + "x" + std::to_string(c));
+    Fail(path, key,
+         "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, got " + std::to_string(r) + "x" +
+             std::to_string(c));
   std::vector<double> v = io_internal::YamlDoubleList(path, key + ".data", n["data"]);
   if (v.size() != static_cast<std::size_t>(rows * cols))
     Fail(path, key + ".data", "expected " + std::to_string(rows * cols) + " values, got " + std::to_string(v.size()));
@@ -60,8 +61,8 @@ std::string CameraFile(const std::string& path, const YAML::Node& root, const ch
 void SaveDepthCalibration(const DepthCameraCalibration& c, const std::string& dir) {
   Require(!dir.empty(), "dir", "a folder path");
   Require(c.depth_offset.allFinite(), "depth_offset", "finite (dx, dy) pixels");
-  Require(std::isfinite(c.correction.a) && std::isfinite(c.correction.b) && std::isfinite(c.correction.c),
-          "correction", "finite coefficients");
+  Require(std::isfinite(c.correction.a) && std::isfinite(c.correction.b) && std::isfinite(c.correction.c), "correction",
+          "finite coefficients");
   Require(c.color_from_depth.R.allFinite() && c.color_from_depth.t.allFinite(), "color_from_depth", "a finite pose");
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -107,15 +108,16 @@ DepthCameraCalibration LoadDepthCalibration(const std::string& path_in) {
     Fail(path, "stereorig_depth_calibration", "missing: not a stereorig depth-camera calibration");
   const int version = io_internal::YamlInt(path, "stereorig_depth_calibration", root["stereorig_depth_calibration"], 1);
   if (version != kVersion)
-    Fail(path, "stereorig_depth_calibration", "version " + std::to_string(version) + " is not supported (expected " +
-                                                  std::to_string(kVersion) + ")");
+    Fail(path, "stereorig_depth_calibration",
+         "version " + std::to_string(version) + " is not supported (expected " + std::to_string(kVersion) + ")");
   const fs::path dir = file.parent_path();
   DepthCameraCalibration c;
   c.ir = LoadCamera((dir / CameraFile(path, root, "ir_camera")).string());
   c.color = LoadCamera((dir / CameraFile(path, root, "color_camera")).string());
 
   const YAML::Node pose = root["color_from_depth"];
-  if (!pose.IsDefined() || !pose.IsMap()) Fail(path, "color_from_depth", "expected a mapping with rotation, translation");
+  if (!pose.IsDefined() || !pose.IsMap())
+    Fail(path, "color_from_depth", "expected a mapping with rotation, translation");
   const std::vector<double> R = ReadMatrix(path, "color_from_depth.rotation", pose["rotation"], 3, 3);
   const std::vector<double> t = ReadMatrix(path, "color_from_depth.translation", pose["translation"], 3, 1);
   for (int i = 0; i < 3; ++i) {

@@ -162,8 +162,7 @@ DepthCorrectionFit FitDepthCorrectionFromPlanes(const std::vector<PlaneView>& vi
   for (std::size_t v = 0; v < views.size(); ++v) {
     const std::string name = "views[" + std::to_string(v) + "]";
     const PlaneView& pv = views[v];
-    Require(!pv.depth.empty() && pv.depth.channels() == 1 &&
-                (pv.depth.depth() == CV_16U || pv.depth.depth() == CV_32F),
+    Require(!pv.depth.empty() && pv.depth.channels() == 1 && (pv.depth.depth() == CV_16U || pv.depth.depth() == CV_32F),
             (name + ".depth").c_str(), "a one-channel uint16 (mm) or float32 (m) depth image");
     Require(pv.depth.cols == w && pv.depth.rows == h, (name + ".depth").c_str(),
             "the camera's size " + std::to_string(w) + "x" + std::to_string(h) + ", got " +
@@ -214,8 +213,9 @@ DepthCorrectionFit FitDepthCorrectionFromPlanes(const std::vector<PlaneView>& vi
       }
   }
   if (zm.empty())
-    throw CalibrationError("depth correction: no valid depth pixel lies on a board region in any view (check the "
-                           "poses, the depth images and depth_offset)");
+    throw CalibrationError(
+        "depth correction: no valid depth pixel lies on a board region in any view (check the "
+        "poses, the depth images and depth_offset)");
   std::vector<char> keep;
   DepthCorrectionFit fit = FitKept(zm.data(), zt.data(), zm.size(), options, &keep);
   const std::size_t nv = views.size();
@@ -238,7 +238,8 @@ DepthCorrectionFit FitDepthCorrectionFromPlanes(const std::vector<PlaneView>& vi
   for (std::size_t v = 0; v < nv; ++v) {
     const double count = static_cast<double>(fit.view_samples[v]);
     if (count == 0) {
-      fit.view_bias_before[v] = fit.view_bias_after[v] = fit.view_rms_after[v] = std::numeric_limits<double>::quiet_NaN();
+      fit.view_bias_before[v] = fit.view_bias_after[v] = fit.view_rms_after[v] =
+          std::numeric_limits<double>::quiet_NaN();
       continue;
     }
     fit.view_bias_before[v] /= count;

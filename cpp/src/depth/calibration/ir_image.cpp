@@ -63,13 +63,16 @@ cv::Mat IrTo8Bit(const cv::Mat& ir, double low_percent, double high_percent) {
   Require(!ir.empty(), "ir", "a non-empty image");
   Require(ir.channels() == 1 && (ir.depth() == CV_8U || ir.depth() == CV_16U || ir.depth() == CV_32F), "ir",
           "a one-channel uint8, uint16 or float32 image");
-  Require(std::isfinite(low_percent) && std::isfinite(high_percent) && low_percent >= 0 &&
-              high_percent <= 100 && low_percent < high_percent,
+  Require(std::isfinite(low_percent) && std::isfinite(high_percent) && low_percent >= 0 && high_percent <= 100 &&
+              low_percent < high_percent,
           "low_percent", "percentiles with 0 <= low_percent < high_percent <= 100");
   double lo = 0, hi = 0;
-  if (ir.depth() == CV_8U) IntegerRange<unsigned char>(ir, low_percent, high_percent, &lo, &hi);
-  else if (ir.depth() == CV_16U) IntegerRange<unsigned short>(ir, low_percent, high_percent, &lo, &hi);
-  else FloatRange(ir, low_percent, high_percent, &lo, &hi);
+  if (ir.depth() == CV_8U)
+    IntegerRange<unsigned char>(ir, low_percent, high_percent, &lo, &hi);
+  else if (ir.depth() == CV_16U)
+    IntegerRange<unsigned short>(ir, low_percent, high_percent, &lo, &hi);
+  else
+    FloatRange(ir, low_percent, high_percent, &lo, &hi);
   cv::Mat out(ir.size(), CV_8U, cv::Scalar(0));
   if (!(hi > lo)) return out;  // flat (or all non-finite): nothing to stretch
   const double scale = 255.0 / (hi - lo);

@@ -16,7 +16,8 @@ inline std::uint64_t SplitMix64(std::uint64_t x) {
 
 class CounterRng {
  public:
-  CounterRng(std::uint64_t seed, std::uint64_t stream) : state_(SplitMix64(seed ^ SplitMix64(stream + 0x632BE59BD9B4E019ull))) {}
+  CounterRng(std::uint64_t seed, std::uint64_t stream)
+      : state_(SplitMix64(seed ^ SplitMix64(stream + 0x632BE59BD9B4E019ull))) {}
   std::uint64_t Next() { return SplitMix64(state_++); }
   // Uniform in (0, 1): never 0, so logs are finite.
   double Uniform() { return (static_cast<double>(Next() >> 11) + 0.5) * (1.0 / 9007199254740992.0); }

@@ -39,7 +39,8 @@ cv::Mat KinectRawToDepth(const cv::Mat& raw, const KinectRawModel& m) {
   for (int y = 0; y < raw.rows; ++y) {
     const uint16_t* in = raw.ptr<uint16_t>(y);
     float* out = depth.ptr<float>(y);
-    for (int x = 0; x < raw.cols; ++x) out[x] = table[in[x] < KinectRawModel::kInvalid ? in[x] : KinectRawModel::kInvalid];
+    for (int x = 0; x < raw.cols; ++x)
+      out[x] = table[in[x] < KinectRawModel::kInvalid ? in[x] : KinectRawModel::kInvalid];
   }
   return depth;
 }

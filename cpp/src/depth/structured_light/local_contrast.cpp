@@ -76,12 +76,15 @@ cv::Mat NormalizeContrast(const cv::Mat& image, int window, double eps, int num_
   CV_Assert(window >= 1 && window % 2 == 1 && window <= kMaxContrastWindow);
   cv::Mat out(image.size(), CV_8UC1);
   // 64-row bands: each restarts its column sums (window - 1 extra rows of additions, a few per cent).
-  ParallelRows(image.rows, num_threads, [&](int y0, int y1) {
-    if (image.depth() == CV_8U)
-      NormalizeRows<uint8_t, int32_t>(image, window, static_cast<float>(eps), y0, y1, &out);
-    else
-      NormalizeRows<uint16_t, int64_t>(image, window, static_cast<float>(eps), y0, y1, &out);
-  }, 64);
+  ParallelRows(
+      image.rows, num_threads,
+      [&](int y0, int y1) {
+        if (image.depth() == CV_8U)
+          NormalizeRows<uint8_t, int32_t>(image, window, static_cast<float>(eps), y0, y1, &out);
+        else
+          NormalizeRows<uint16_t, int64_t>(image, window, static_cast<float>(eps), y0, y1, &out);
+      },
+      64);
   return out;
 }
 

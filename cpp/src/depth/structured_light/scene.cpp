@@ -135,10 +135,11 @@ cv::Mat RenderDepth(const Scene& scene, const CameraModel& camera, const Rigid3d
         Eigen::Vector3d ray;
         SceneHit hit;
         // ray = (x', y', 1) in the camera frame, so the hit parameter t is the camera-frame depth.
-        row[x] = camera.Unproject(Eigen::Vector2d(x, y), &ray) &&
-                         scene.Intersect(origin, world_from_cam * ray, 0.0, std::numeric_limits<double>::infinity(), &hit)
-                     ? static_cast<float>(hit.t)
-                     : std::numeric_limits<float>::quiet_NaN();
+        row[x] =
+            camera.Unproject(Eigen::Vector2d(x, y), &ray) &&
+                    scene.Intersect(origin, world_from_cam * ray, 0.0, std::numeric_limits<double>::infinity(), &hit)
+                ? static_cast<float>(hit.t)
+                : std::numeric_limits<float>::quiet_NaN();
       }
     }
   });

@@ -103,9 +103,9 @@ SpeckleDecoder::SpeckleDecoder(const StructuredLightGeometry& geometry, const Sp
   Require(options.normalize_window == 0 ||
               (options.normalize_window >= 3 && options.normalize_window <= speckle_detail::kMaxContrastWindow &&
                options.normalize_window % 2 == 1),
-          "normalize_window", "expected 0 (off) or an odd window of 3.." +
-                                  std::to_string(speckle_detail::kMaxContrastWindow) + " pixels, got " +
-                                  std::to_string(options.normalize_window));
+          "normalize_window",
+          "expected 0 (off) or an odd window of 3.." + std::to_string(speckle_detail::kMaxContrastWindow) +
+              " pixels, got " + std::to_string(options.normalize_window));
   Require(std::isfinite(options.normalize_eps) && options.normalize_eps > 0.0, "normalize_eps",
           "expected a positive intensity (8-bit DN)");
   SpeckleDisparityRange(geometry, options.z_min, options.z_max, &min_disparity_, &num_disparities_);

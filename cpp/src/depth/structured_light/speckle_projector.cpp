@@ -26,7 +26,7 @@ CameraModel KinectLikeIntrinsics(const CameraModel& ir, double baseline, double 
   Require(std::isfinite(z_min) && z_min > 0.0, "z_min", "expected a positive nearest depth in metres");
   Require(ir.width() > 0 && ir.height() > 0, "ir", "expected a camera with a positive image size");
   const double shift = ir.fx() * baseline / z_min;  // largest dot displacement, signed like the baseline
-  const int margin = 8;                              // dot tails and distortion slack
+  const int margin = 8;                             // dot tails and distortion slack
   const int extra = static_cast<int>(std::ceil(std::abs(shift))) + 2 * margin;
   // Columns needed: [x_min - shift, x_max] for b > 0, [x_min, x_max - shift] for b < 0.
   const double cx = ir.cx() + (baseline > 0.0 ? std::ceil(shift) + margin : margin);
@@ -79,7 +79,8 @@ void SpeckleProjector::Build() {
     for (int r = r0; r <= r1; ++r) {
       float* row = pattern_.ptr<float>(r);
       const double dv2 = (r - rv) * (r - rv);
-      for (int c = c0; c <= c1; ++c) row[c] += static_cast<float>(peak * std::exp(-((c - ru) * (c - ru) + dv2) * inv2s2));
+      for (int c = c0; c <= c1; ++c)
+        row[c] += static_cast<float>(peak * std::exp(-((c - ru) * (c - ru) + dv2) * inv2s2));
     }
   }
 }
@@ -89,7 +90,8 @@ bool SpeckleProjector::Sample(double u, double v, float* value) const {
   if (!(u >= -0.5 && v >= -0.5 && u < projector_.width() - 0.5 && v < projector_.height() - 0.5)) return false;
   const double ru = std::clamp((u + 0.5) * s - 0.5, 0.0, pattern_.cols - 1.0);
   const double rv = std::clamp((v + 0.5) * s - 0.5, 0.0, pattern_.rows - 1.0);
-  const int c = std::min(static_cast<int>(ru), pattern_.cols - 2), r = std::min(static_cast<int>(rv), pattern_.rows - 2);
+  const int c = std::min(static_cast<int>(ru), pattern_.cols - 2),
+            r = std::min(static_cast<int>(rv), pattern_.rows - 2);
   const float a = static_cast<float>(ru - c), b = static_cast<float>(rv - r);
   const float* r0 = pattern_.ptr<float>(r);
   const float* r1 = pattern_.ptr<float>(r + 1);

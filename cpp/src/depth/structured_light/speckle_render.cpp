@@ -15,7 +15,8 @@ namespace {
 void CheckRender(const SpeckleRenderOptions& o) {
   Require(o.supersampling >= 1 && o.supersampling <= 8, "supersampling",
           "expected 1..8 rays per pixel and axis, got " + std::to_string(o.supersampling));
-  Require(std::isfinite(o.pattern_level) && o.pattern_level >= 0.0, "pattern_level", "expected a non-negative DN level");
+  Require(std::isfinite(o.pattern_level) && o.pattern_level >= 0.0, "pattern_level",
+          "expected a non-negative DN level");
   Require(std::isfinite(o.ambient) && o.ambient >= 0.0, "ambient", "expected a non-negative DN level");
   Require(std::isfinite(o.blur_sigma) && o.blur_sigma >= 0.0 && o.blur_sigma <= 10.0, "blur_sigma",
           "expected a blur in [0, 10] pixels");
@@ -53,7 +54,10 @@ struct Shade {
 class Renderer {
  public:
   Renderer(const Scene& scene, const SpeckleProjector& projector, const SpeckleRenderOptions& o)
-      : scene_(scene), proj_(projector), o_(o), centre_(projector.centre_in_ir()),
+      : scene_(scene),
+        proj_(projector),
+        o_(o),
+        centre_(projector.centre_in_ir()),
         pinhole_(projector.ir().model() == ModelId::kPinhole) {}
 
   // The ray (x', y', 1) of IR pixel coordinates (u, v); false where the camera has none.
@@ -132,7 +136,8 @@ SpeckleFrame Render(const Scene& scene_ir, const SpeckleProjector& projector, co
       }
     }
   });
-  if (o.blur_sigma > 0.0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), o.blur_sigma, o.blur_sigma, cv::BORDER_REPLICATE);
+  if (o.blur_sigma > 0.0)
+    cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), o.blur_sigma, o.blur_sigma, cv::BORDER_REPLICATE);
   frame.ir.create(h, w, CV_8UC1);
   const bool shot = noise && o.electrons_per_dn > 0.0, read = noise && o.read_noise > 0.0;
   speckle_detail::ParallelRows(h, o.num_threads, [&](int y0, int y1) {

@@ -5,9 +5,9 @@
 // field of the last USB isochronous packet header of the frame (cameras.c: strm->timestamp =
 // fn_le32(hdr->timestamp)). libfreenect's source does not state its rate; we use 60 MHz, the OpenKinect
 // community's figure (30 fps frames 2,000,000 ticks apart), which test_freenect_real checks against the host
-// clock on real hardware. It wraps every 2^32 / 60e6 = 71.6 s. Depth and video share the one clock, so one unwrapper serves both streams: each new value is
-// taken as the nearest one, forwards or backwards, to the previous value (a signed 32-bit difference), which
-// is right as long as consecutive frames are less than 35.8 s apart.
+// clock on real hardware. It wraps every 2^32 / 60e6 = 71.6 s. Depth and video share the one clock, so one unwrapper
+// serves both streams: each new value is taken as the nearest one, forwards or backwards, to the previous value (a
+// signed 32-bit difference), which is right as long as consecutive frames are less than 35.8 s apart.
 #include <cstdint>
 
 namespace stereorig::devices::freenect {

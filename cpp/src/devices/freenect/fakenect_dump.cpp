@@ -1,9 +1,9 @@
 #include "devices/freenect/fakenect_dump.h"
 
+#include <sys/stat.h>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sys/stat.h>
 
 #include "stereorig/core/error.h"
 
@@ -32,8 +32,7 @@ void CheckImage(const std::string& uri, const std::string& file, const ImageFile
   const std::size_t newline = text.find('\n');
   char magic[3] = {};
   int width = 0, height = 0, maxval = 0;
-  if (newline == std::string::npos ||
-      std::sscanf(text.c_str(), "%2s %d %d %d", magic, &width, &height, &maxval) != 4 ||
+  if (newline == std::string::npos || std::sscanf(text.c_str(), "%2s %d %d %d", magic, &width, &height, &maxval) != 4 ||
       std::string(magic) != expected.magic || width != 640 || height != 480 || maxval != expected.maxval)
     throw DeviceError(uri + ": fakenect dump file " + file + " does not start with the one-line header '" +
                       expected.magic + " 640 480 " + std::to_string(expected.maxval) + "'");
@@ -48,11 +47,12 @@ void CheckImage(const std::string& uri, const std::string& file, const ImageFile
 FakenectDump CheckFakenectDump(const std::string& uri) {
   const char* env = std::getenv("FAKENECT_PATH");
   if (!env || !*env)
-    throw DeviceError(uri + ": no device: fakenect is loaded (LD_LIBRARY_PATH) but FAKENECT_PATH is not set "
-                            "to a dump folder");
+    throw DeviceError(uri +
+                      ": no device: fakenect is loaded (LD_LIBRARY_PATH) but FAKENECT_PATH is not set "
+                      "to a dump folder");
   FakenectDump dump;
   dump.path = env;
-  struct stat st {};
+  struct stat st{};
   if (stat(dump.path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     throw DeviceError(uri + ": no device: FAKENECT_PATH=" + dump.path + " is not a folder");
   const std::string index_path = dump.path + "/INDEX.txt";
@@ -65,8 +65,7 @@ FakenectDump CheckFakenectDump(const std::string& uri) {
     double rectime = 0;
     unsigned int timestamp = 0;
     if (std::sscanf(line.c_str(), "%c-%lf-%u", &type, &rectime, &timestamp) != 3)
-      throw DeviceError(uri + ": " + index_path + " line '" + line +
-                        "' is not a file name TYPE-RECTIME-TIMESTAMP.ext");
+      throw DeviceError(uri + ": " + index_path + " line '" + line + "' is not a file name TYPE-RECTIME-TIMESTAMP.ext");
     const std::string file = dump.path + "/" + line;
     if (type == 'd') {
       CheckImage(uri, file, {"P5", 65535, kDepthBytes});

@@ -33,7 +33,8 @@ std::vector<DeviceInfo> ListKinects() {
   std::vector<std::string> serials;
   freenect_device_attributes* list = nullptr;
   if (lib.list_device_attributes && lib.free_device_attributes && lib.list_device_attributes(ctx, &list) >= 0) {
-    for (freenect_device_attributes* a = list; a; a = a->next) serials.push_back(a->camera_serial ? a->camera_serial : "");
+    for (freenect_device_attributes* a = list; a; a = a->next)
+      serials.push_back(a->camera_serial ? a->camera_serial : "");
     lib.free_device_attributes(list);
   } else {
     const int count = freenect_num_devices(ctx);
@@ -41,8 +42,8 @@ std::vector<DeviceInfo> ListKinects() {
   }
   freenect_shutdown(ctx);
   for (std::size_t i = 0; i < serials.size(); ++i)
-    found.push_back(freenect::MakeDeviceInfo("freenect://" + std::to_string(i), serials[i], "Kinect v1",
-                                             PixelFormat::kDepth1mm));
+    found.push_back(
+        freenect::MakeDeviceInfo("freenect://" + std::to_string(i), serials[i], "Kinect v1", PixelFormat::kDepth1mm));
   return found;
 }
 

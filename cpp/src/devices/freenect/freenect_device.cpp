@@ -1,10 +1,10 @@
 #include "devices/freenect/freenect_device.h"
 
+#include <sys/time.h>
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <cstring>
-#include <sys/time.h>
 
 #include "devices/frames.h"
 #include "devices/freenect/fakenect_dump.h"
@@ -106,7 +106,8 @@ FreenectDevice::FreenectDevice(const Uri& uri, const DeviceOptions& options)
       throw DeviceError(uri_ + ": no device: libfreenect cannot initialise libusb");
     }
     freenect_set_log_level(ctx_, FREENECT_LOG_FATAL);  // failures come back to the caller as DeviceError
-    freenect_select_subdevices(ctx_, static_cast<freenect_device_flags>(FREENECT_DEVICE_MOTOR | FREENECT_DEVICE_CAMERA));
+    freenect_select_subdevices(ctx_,
+                               static_cast<freenect_device_flags>(FREENECT_DEVICE_MOTOR | FREENECT_DEVICE_CAMERA));
     std::string serial;
     if (!lib_.is_fakenect) {
       const int count = freenect_num_devices(ctx_);
@@ -139,8 +140,9 @@ FreenectDevice::FreenectDevice(const Uri& uri, const DeviceOptions& options)
     }
     if (opened < 0 || !dev_) {
       dev_ = nullptr;
-      throw DeviceError(uri_ + ": no device: cannot open the Kinect (unplugged, used by another process, or "
-                               "no permission on its USB device?)");
+      throw DeviceError(uri_ +
+                        ": no device: cannot open the Kinect (unplugged, used by another process, or "
+                        "no permission on its USB device?)");
     }
     if (by_serial) serial = target;
     freenect_set_user(dev_, this);
@@ -185,8 +187,9 @@ void FreenectDevice::Start(const StartOptions& options) {
   std::map<StreamType, ModeRequest> requests = options.streams;
   if (requests.empty()) requests = {{StreamType::kDepth, {}}, {StreamType::kColor, {}}};
   if (requests.count(StreamType::kColor) && requests.count(StreamType::kIr))
-    throw DeviceError(uri_ + ": libfreenect cannot stream color and ir at once (both use the Kinect's one "
-                             "video stream); start one of them");
+    throw DeviceError(uri_ +
+                      ": libfreenect cannot stream color and ir at once (both use the Kinect's one "
+                      "video stream); start one of them");
 
   ActiveStream depth, video;
   for (const auto& [type, request] : requests) {
@@ -204,8 +207,7 @@ void FreenectDevice::Start(const StartOptions& options) {
   if (options.registration) {
     freenect_frame_mode reg_mode{};
     if (!HasRegisteredDepth(&reg_mode))
-      throw DeviceError(uri_ + ": registration (FREENECT_DEPTH_REGISTERED) is not supported by " +
-                        lib_.description);
+      throw DeviceError(uri_ + ": registration (FREENECT_DEPTH_REGISTERED) is not supported by " + lib_.description);
     if (!depth.on) throw DeviceError(uri_ + ": registration needs the depth stream");
     if (depth.mode.mode.format != PixelFormat::kDepth1mm)
       throw DeviceError(uri_ + ": registered depth comes only as depth_1mm (libfreenect converts it), not " +
@@ -227,9 +229,7 @@ void FreenectDevice::Start(const StartOptions& options) {
     g_fakenect_playing = dump.path;
   }
 
-  auto fail = [&](const char* what) {
-    throw DeviceError(uri_ + ": libfreenect refused to " + what);
-  };
+  auto fail = [&](const char* what) { throw DeviceError(uri_ + ": libfreenect refused to " + what); };
   if (lib_.set_flag) {
     const freenect_flag_value v = options.mirror ? FREENECT_ON : FREENECT_OFF;
     if (depth.on && lib_.set_flag(dev_, FREENECT_MIRROR_DEPTH, v) < 0) fail("set depth mirroring");
@@ -284,8 +284,8 @@ void FreenectDevice::EventLoop() {
     if (lib_.is_fakenect) {
       assembler_.Finish();  // fakenect returns -1 once INDEX.txt is exhausted: the end of the recording
     } else {
-      assembler_.Fail("device lost: libfreenect's event processing failed with libusb error " +
-                      std::to_string(result) + " (unplugged?)");
+      assembler_.Fail("device lost: libfreenect's event processing failed with libusb error " + std::to_string(result) +
+                      " (unplugged?)");
     }
     return;
   }

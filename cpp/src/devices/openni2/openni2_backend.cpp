@@ -24,8 +24,8 @@ using openni2::OpenOptions;
 Crop ParseCrop(const std::string& text, const std::string& uri) {
   Crop c;
   char tail = 0;
-  if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &c.x, &c.y, &c.width, &c.height, &tail) != 4 || c.x < 0 ||
-      c.y < 0 || c.width <= 0 || c.height <= 0)
+  if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &c.x, &c.y, &c.width, &c.height, &tail) != 4 || c.x < 0 || c.y < 0 ||
+      c.width <= 0 || c.height <= 0)
     throw InvalidArgument("crop: " + uri + ": expected X,Y,WIDTH,HEIGHT (non-negative origin, positive size), got '" +
                           text + "'");
   return c;

@@ -49,8 +49,7 @@ OniStatus SetStreamProperty(OniStreamHandle s, int id, const T& value) {
 void MirrorRows(std::uint8_t* pixels, std::size_t stride, int width, int height, int bpp) {
   for (int y = 0; y < height; ++y) {
     std::uint8_t* row = pixels + static_cast<std::size_t>(y) * stride;
-    for (int a = 0, b = width - 1; a < b; ++a, --b)
-      std::swap_ranges(row + a * bpp, row + (a + 1) * bpp, row + b * bpp);
+    for (int a = 0, b = width - 1; a < b; ++a, --b) std::swap_ranges(row + a * bpp, row + (a + 1) * bpp, row + b * bpp);
   }
 }
 
@@ -93,8 +92,9 @@ void Openni2Device::Open() {
     int count = 0;
     if (oniGetDeviceList(&list, &count) == ONI_STATUS_OK) oniReleaseDeviceList(list);
     if (count == 0)
-      throw DeviceError(uri_ + ": no OpenNI2 device found (plugged in? readable by this user? Debian's udev "
-                               "rules give access to the plugdev group)");
+      throw DeviceError(uri_ +
+                        ": no OpenNI2 device found (plugged in? readable by this user? Debian's udev "
+                        "rules give access to the plugdev group)");
   }
   const OniStatus rc = oniDeviceOpen(target, &device_);
   if (rc != ONI_STATUS_OK) {
@@ -117,14 +117,14 @@ void Openni2Device::Open() {
       info_.serial.assign(serial, strnlen(serial, sizeof serial));
     dummy_quirks_ = info_.vendor == "Table Tennis";  // how Debian's DummyDevice introduces itself
     if (options_.playback) {
-      const float speed = options_.speed <= 0 || options_.start_frame > 0 ? kManualSpeed
-                                                                          : static_cast<float>(options_.speed);
+      const float speed =
+          options_.speed <= 0 || options_.start_frame > 0 ? kManualSpeed : static_cast<float>(options_.speed);
       const OniBool repeat = options_.loop ? TRUE : FALSE;
       if (oniDeviceSetProperty(device_, ONI_DEVICE_PROPERTY_PLAYBACK_SPEED, &speed, sizeof speed) != ONI_STATUS_OK ||
           oniDeviceSetProperty(device_, ONI_DEVICE_PROPERTY_PLAYBACK_REPEAT_ENABLED, &repeat, sizeof repeat) !=
               ONI_STATUS_OK)
-        throw DeviceError(uri_ + ": the playback driver refused the speed / loop settings: " +
-                          OniError(ONI_STATUS_ERROR));
+        throw DeviceError(uri_ +
+                          ": the playback driver refused the speed / loop settings: " + OniError(ONI_STATUS_ERROR));
     }
     CreateStreams();
     if (streams_.empty()) throw DeviceError(uri_ + ": the device has no depth, colour or IR stream");
@@ -228,7 +228,8 @@ void Openni2Device::StartOnThread(const StartOptions& options) {
                         FromOni(current) == std::optional<VideoMode>(mode);
       if (!same) {
         const OniStatus rc = SetStreamProperty(s.handle, ONI_STREAM_PROPERTY_VIDEO_MODE, ToOni(mode));
-        if (rc != ONI_STATUS_OK) Fail(std::string("cannot set the ") + StreamName(type) + " mode " + ToString(mode), rc);
+        if (rc != ONI_STATUS_OK)
+          Fail(std::string("cannot set the ") + StreamName(type) + " mode " + ToString(mode), rc);
       }
     }
     // Mirroring in the driver where it can (PS1080, the virtual camera); a recording or Debian's Dummy
@@ -236,7 +237,8 @@ void Openni2Device::StartOnThread(const StartOptions& options) {
     s.software_mirror = false;
     if (!options_.playback && oniStreamIsPropertySupported(s.handle, ONI_STREAM_PROPERTY_MIRRORING)) {
       const OniBool on = options.mirror ? TRUE : FALSE;
-      if (SetStreamProperty(s.handle, ONI_STREAM_PROPERTY_MIRRORING, on) != ONI_STATUS_OK) s.software_mirror = options.mirror;
+      if (SetStreamProperty(s.handle, ONI_STREAM_PROPERTY_MIRRORING, on) != ONI_STATUS_OK)
+        s.software_mirror = options.mirror;
     } else {
       s.software_mirror = options.mirror;
     }
@@ -259,7 +261,8 @@ void Openni2Device::StartOnThread(const StartOptions& options) {
     types.push_back(type);
   }
 
-  if (options.registration && !oniDeviceIsImageRegistrationModeSupported(device_, ONI_IMAGE_REGISTRATION_DEPTH_TO_COLOR))
+  if (options.registration &&
+      !oniDeviceIsImageRegistrationModeSupported(device_, ONI_IMAGE_REGISTRATION_DEPTH_TO_COLOR))
     throw DeviceError(uri_ + ": the driver does not support depth-to-colour registration");
 
   start_options_ = options;
@@ -297,7 +300,8 @@ void Openni2Device::StartStreamsLocked() {
   for (Stream& s : streams_) {
     if (!s.selected || s.started) continue;
     const OniStatus rc = oniStreamStart(s.handle);
-    if (rc != ONI_STATUS_OK) Fail(std::string("cannot start the ") + StreamName(s.type) + " stream " + ToString(s.mode), rc);
+    if (rc != ONI_STATUS_OK)
+      Fail(std::string("cannot start the ") + StreamName(s.type) + " stream " + ToString(s.mode), rc);
     s.started = true;
   }
   ApplyRegistrationLocked();
@@ -394,8 +398,7 @@ void Openni2Device::OnRound() {
   // The player reports the end of a recording before its last frame was taken: drain, then finish.
   if (!pumping_ || pump_done_ || !end_of_file_) return;
   int index = -1;
-  if (oniWaitForAnyStream(pump_handles_.data(), static_cast<int>(pump_handles_.size()), &index, 0) ==
-          ONI_STATUS_OK &&
+  if (oniWaitForAnyStream(pump_handles_.data(), static_cast<int>(pump_handles_.size()), &index, 0) == ONI_STATUS_OK &&
       index >= 0) {
     OniFrame* frame = nullptr;
     if (oniStreamReadFrame(pump_handles_[index], &frame) == ONI_STATUS_OK && frame != nullptr) {
@@ -599,8 +602,9 @@ void Openni2Device::SetControl(const std::string& name, double value) {
       if (!(value >= c.minimum && value <= c.maximum))
         throw InvalidArgument("value: " + name + " expects " + std::to_string(c.minimum) + " .. " +
                               std::to_string(c.maximum) + ", got " + std::to_string(value));
-      const OniStatus rc = c.boolean ? SetStreamProperty(color->handle, c.property, OniBool(value != 0 ? TRUE : FALSE))
-                                     : SetStreamProperty(color->handle, c.property, static_cast<int>(std::lround(value)));
+      const OniStatus rc = c.boolean
+                               ? SetStreamProperty(color->handle, c.property, OniBool(value != 0 ? TRUE : FALSE))
+                               : SetStreamProperty(color->handle, c.property, static_cast<int>(std::lround(value)));
       if (rc != ONI_STATUS_OK) Fail("cannot set " + name, rc);
       return;
     }
@@ -612,7 +616,8 @@ void Openni2Device::StartRecording(const std::string& path) {
   return OniThread::Get().Call([&]() {
     std::lock_guard<std::mutex> lock(control_);
     if (closed_) throw DeviceError(uri_ + ": the device is closed");
-    if (!streaming_) throw InvalidArgument("start_recording: start " + uri_ + " first: OpenNI2 records started streams");
+    if (!streaming_)
+      throw InvalidArgument("start_recording: start " + uri_ + " first: OpenNI2 records started streams");
     if (recorder_ != nullptr) throw InvalidArgument("start_recording: " + uri_ + " is already recording");
     Require(!path.empty(), "path", "a .oni file name");
     // The streams pause while the recorder starts, so that it gets the first frame of every stream (it

@@ -30,11 +30,11 @@ struct Crop {
 };
 
 struct OpenOptions {
-  std::string oni_uri;   // what oniDeviceOpen gets; empty: the first device
-  bool playback = false; // oni_uri is a .oni file
-  double speed = 1.0;    // playback: 1 = real time; <= 0 as fast as the reader takes frames
-  bool loop = false;     // playback: start again at the end
-  int start_frame = 0;   // playback: frames with an index below this are skipped (seeking by skipping)
+  std::string oni_uri;       // what oniDeviceOpen gets; empty: the first device
+  bool playback = false;     // oni_uri is a .oni file
+  double speed = 1.0;        // playback: 1 = real time; <= 0 as fast as the reader takes frames
+  bool loop = false;         // playback: start again at the end
+  int start_frame = 0;       // playback: frames with an index below this are skipped (seeking by skipping)
   std::optional<Crop> crop;  // a window of every started stream, where the driver crops
 };
 
@@ -65,10 +65,10 @@ class Openni2Device final : public Device, private DeviceEvents, private FrameSo
   struct Stream {
     StreamType type = StreamType::kDepth;
     OniStreamHandle handle = nullptr;
-    VideoMode mode;                  // the default mode, then the one last selected by Start
-    bool selected = false;           // part of the running Start
-    bool started = false;            // started in OpenNI2 (false during StopRecording's pause)
-    bool software_mirror = false;    // the driver cannot mirror: flip rows while converting (a copy)
+    VideoMode mode;                // the default mode, then the one last selected by Start
+    bool selected = false;         // part of the running Start
+    bool started = false;          // started in OpenNI2 (false during StopRecording's pause)
+    bool software_mirror = false;  // the driver cannot mirror: flip rows while converting (a copy)
   };
 
   // DeviceEvents, called on driver threads.
@@ -118,9 +118,9 @@ class Openni2Device final : public Device, private DeviceEvents, private FrameSo
   std::vector<Stream> pump_streams_;  // the selected streams, as Start left them
   std::vector<OniStreamHandle> pump_handles_;
   bool pumping_ = false;
-  bool manual_ = false;    // fast playback: OpenNI2's manual mode, one frame per wait
-  bool skipping_ = false;  // playback before start_frame
-  bool pump_done_ = false; // finished or failed: no more waiting
+  bool manual_ = false;     // fast playback: OpenNI2's manual mode, one frame per wait
+  bool skipping_ = false;   // playback before start_frame
+  bool pump_done_ = false;  // finished or failed: no more waiting
   std::map<StreamType, int> last_index_;
   std::map<StreamType, bool> reached_;
 

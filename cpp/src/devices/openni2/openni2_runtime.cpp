@@ -86,8 +86,10 @@ void ONI_CALLBACK_TYPE Runtime::OnStateChanged(const OniDeviceInfo* info, OniDev
   std::lock_guard<std::mutex> lock(self->watch_mutex_);
   for (const auto& [uri, sink] : self->watchers_) {
     if (info == nullptr || uri != info->uri) continue;
-    if (state == ONI_DEVICE_STATE_EOF) sink->EndOfFile();
-    else if (state == ONI_DEVICE_STATE_ERROR) sink->ErrorState(static_cast<int>(state));
+    if (state == ONI_DEVICE_STATE_EOF)
+      sink->EndOfFile();
+    else if (state == ONI_DEVICE_STATE_ERROR)
+      sink->ErrorState(static_cast<int>(state));
   }
 }
 

@@ -84,13 +84,12 @@ class PlaybackDevice : public Device {
       const bool wanted = options.streams.empty() || options.streams.count(s.type);
       if (!wanted) continue;
       const auto req = options.streams.find(s.type);
-      active_[s.type] = req == options.streams.end() ? s.default_mode
-                                                     : SelectMode(s.modes, req->second, info_.uri, s.type);
+      active_[s.type] =
+          req == options.streams.end() ? s.default_mode : SelectMode(s.modes, req->second, info_.uri, s.type);
       started_.push_back(s.type);
     }
     for (const auto& [type, req] : options.streams)
-      if (!info_.Find(type))
-        throw DeviceError(info_.uri + ": the recording has no " + StreamName(type) + " stream");
+      if (!info_.Find(type)) throw DeviceError(info_.uri + ": the recording has no " + StreamName(type) + " stream");
     if (options.registration || options.sync || options.mirror)
       throw DeviceError(info_.uri + ": a recording replays what was recorded (no registration, sync or mirror)");
     latest_ = options.latest;
@@ -130,7 +129,8 @@ class PlaybackDevice : public Device {
   CameraModel Intrinsics(StreamType stream) const override {
     const auto it = intrinsics_.find(stream);
     if (it != intrinsics_.end()) return it->second;
-    throw DeviceError(info_.uri + ": the recording has no " + StreamName(stream) + ".yaml (record with intrinsics, "
+    throw DeviceError(info_.uri + ": the recording has no " + StreamName(stream) +
+                      ".yaml (record with intrinsics, "
                       "or calibrate the camera)");
   }
 
@@ -178,8 +178,8 @@ class PlaybackDevice : public Device {
         const double first = index_.sets.front().frames.front().host_time;
         for (const RecordedSet& set : index_.sets) {
           const double offset = speed_ > 0 ? (set.frames.front().host_time - first) / speed_ : 0.0;
-          const auto deadline =
-              start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(offset));
+          const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                            std::chrono::duration<double>(offset));
           if (!WaitTurn(deadline)) return;
           // Recorded sets are complete (a rig's holds both cameras' frames of one stream): hand them over whole.
           FrameSet out;
@@ -187,7 +187,8 @@ class PlaybackDevice : public Device {
             if (std::find(started_.begin(), started_.end(), rec.stream) != started_.end())
               out.frames.push_back(Load(rec));
           for (const Frame& f : out.frames)
-            if (const Frame* left = f.sensor == 1 ? out.Find(f.stream, 0) : nullptr) out.skew = f.timestamp - left->timestamp;
+            if (const Frame* left = f.sensor == 1 ? out.Find(f.stream, 0) : nullptr)
+              out.skew = f.timestamp - left->timestamp;
           if (!out.frames.empty()) assembler_.PushSet(std::move(out));
         }
       } while (loop_);
@@ -223,7 +224,8 @@ Backend MakePlaybackBackend() {
   b.detail = "portable recordings (PNG + frames.csv), OpenCV " CV_VERSION;
   b.list = [] { return std::vector<DeviceInfo>{}; };  // recordings open by path, they are not enumerated
   b.open = [](const Uri& uri, const DeviceOptions& options) -> std::unique_ptr<Device> {
-    if (uri.target.empty()) throw InvalidArgument("uri: expected playback:///path/to/recording, got '" + uri.text + "'");
+    if (uri.target.empty())
+      throw InvalidArgument("uri: expected playback:///path/to/recording, got '" + uri.text + "'");
     return std::make_unique<PlaybackDevice>(uri, options);
   };
   return b;

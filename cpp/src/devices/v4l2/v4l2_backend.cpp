@@ -1,8 +1,8 @@
 // The v4l2:// scheme: Linux video-capture nodes (UVC webcams, gspca's Kinect colour and IR, vivid).
 #include <fcntl.h>
 #include <linux/version.h>
-#include <memory>
 #include <unistd.h>
+#include <memory>
 
 #include "devices/backend.h"
 #include "devices/v4l2/v4l2_device.h"
@@ -19,7 +19,8 @@ std::vector<DeviceInfo> ListNodes() {
     v4l2::Capabilities caps;
     if (v4l2::QueryCapabilities(fd, &caps) && caps.capture) {
       const std::vector<v4l2::NativeMode> modes = v4l2::EnumerateModes(fd);
-      if (!modes.empty()) found.push_back(v4l2::MakeDeviceInfo("v4l2://" + node, caps, modes, v4l2::DefaultMode(modes)));
+      if (!modes.empty())
+        found.push_back(v4l2::MakeDeviceInfo("v4l2://" + node, caps, modes, v4l2::DefaultMode(modes)));
     }
     ::close(fd);
   }

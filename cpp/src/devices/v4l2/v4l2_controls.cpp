@@ -1,10 +1,10 @@
 #include "devices/v4l2/v4l2_controls.h"
 
+#include <linux/videodev2.h>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <linux/videodev2.h>
 #include <set>
 
 #include "devices/v4l2/v4l2_enumerate.h"
@@ -19,17 +19,26 @@ struct KnownControl {
 };
 // Stable names for the controls calibration and capture code touch; the same on every driver.
 constexpr KnownControl kKnown[] = {
-    {V4L2_CID_EXPOSURE_ABSOLUTE, "exposure"},          {V4L2_CID_EXPOSURE_AUTO, "auto_exposure"},
+    {V4L2_CID_EXPOSURE_ABSOLUTE, "exposure"},
+    {V4L2_CID_EXPOSURE_AUTO, "auto_exposure"},
     {V4L2_CID_EXPOSURE_AUTO_PRIORITY, "exposure_auto_priority"},
-    {V4L2_CID_EXPOSURE, "exposure_raw"},               {V4L2_CID_GAIN, "gain"},
-    {V4L2_CID_AUTOGAIN, "auto_gain"},                  {V4L2_CID_WHITE_BALANCE_TEMPERATURE, "white_balance"},
-    {V4L2_CID_AUTO_WHITE_BALANCE, "auto_white_balance"}, {V4L2_CID_FOCUS_ABSOLUTE, "focus"},
-    {V4L2_CID_FOCUS_AUTO, "auto_focus"},               {V4L2_CID_BRIGHTNESS, "brightness"},
-    {V4L2_CID_CONTRAST, "contrast"},                   {V4L2_CID_SATURATION, "saturation"},
-    {V4L2_CID_HUE, "hue"},                             {V4L2_CID_GAMMA, "gamma"},
-    {V4L2_CID_SHARPNESS, "sharpness"},                 {V4L2_CID_POWER_LINE_FREQUENCY, "power_line_frequency"},
+    {V4L2_CID_EXPOSURE, "exposure_raw"},
+    {V4L2_CID_GAIN, "gain"},
+    {V4L2_CID_AUTOGAIN, "auto_gain"},
+    {V4L2_CID_WHITE_BALANCE_TEMPERATURE, "white_balance"},
+    {V4L2_CID_AUTO_WHITE_BALANCE, "auto_white_balance"},
+    {V4L2_CID_FOCUS_ABSOLUTE, "focus"},
+    {V4L2_CID_FOCUS_AUTO, "auto_focus"},
+    {V4L2_CID_BRIGHTNESS, "brightness"},
+    {V4L2_CID_CONTRAST, "contrast"},
+    {V4L2_CID_SATURATION, "saturation"},
+    {V4L2_CID_HUE, "hue"},
+    {V4L2_CID_GAMMA, "gamma"},
+    {V4L2_CID_SHARPNESS, "sharpness"},
+    {V4L2_CID_POWER_LINE_FREQUENCY, "power_line_frequency"},
     {V4L2_CID_BACKLIGHT_COMPENSATION, "backlight_compensation"},
-    {V4L2_CID_ZOOM_ABSOLUTE, "zoom"},                  {V4L2_CID_PAN_ABSOLUTE, "pan"},
+    {V4L2_CID_ZOOM_ABSOLUTE, "zoom"},
+    {V4L2_CID_PAN_ABSOLUTE, "pan"},
     {V4L2_CID_TILT_ABSOLUTE, "tilt"},
 };
 
@@ -68,7 +77,8 @@ std::string MenuText(int fd, const v4l2_query_ext_ctrl& q) {
     if (Xioctl(fd, VIDIOC_QUERYMENU, &m) != 0) continue;  // gaps in a menu are allowed
     out += (out.empty() ? "" : ", ") + std::to_string(i) + " = ";
     if (q.type == V4L2_CTRL_TYPE_MENU)
-      out += std::string(reinterpret_cast<const char*>(m.name), strnlen(reinterpret_cast<const char*>(m.name), sizeof m.name));
+      out += std::string(reinterpret_cast<const char*>(m.name),
+                         strnlen(reinterpret_cast<const char*>(m.name), sizeof m.name));
     else
       out += std::to_string(static_cast<long long>(m.value));
   }
@@ -83,8 +93,10 @@ std::string SnakeCase(const std::string& name) {
   std::string out;
   for (char c : name) {
     const unsigned char u = static_cast<unsigned char>(c);
-    if (std::isalnum(u)) out += static_cast<char>(std::tolower(u));
-    else if (!out.empty() && out.back() != '_') out += '_';
+    if (std::isalnum(u))
+      out += static_cast<char>(std::tolower(u));
+    else if (!out.empty() && out.back() != '_')
+      out += '_';
   }
   while (!out.empty() && out.back() == '_') out.pop_back();
   return out.empty() ? "control" : out;
@@ -146,13 +158,15 @@ double ReadControl(int fd, const Control& control, const std::string& uri) {
 void WriteControl(int fd, const Control& control, double value, const std::string& uri) {
   const ControlInfo& info = control.info;
   if (info.read_only) throw InvalidArgument("control: '" + info.name + "' of " + uri + " is read-only");
-  Require(std::isfinite(value) && value >= info.minimum && value <= info.maximum && value == std::floor(value),
-          "value", "an integer " + info.name + " between " + std::to_string(static_cast<long long>(info.minimum)) +
-                       " and " + std::to_string(static_cast<long long>(info.maximum)) + ", got " + std::to_string(value));
+  Require(std::isfinite(value) && value >= info.minimum && value <= info.maximum && value == std::floor(value), "value",
+          "an integer " + info.name + " between " + std::to_string(static_cast<long long>(info.minimum)) + " and " +
+              std::to_string(static_cast<long long>(info.maximum)) + ", got " + std::to_string(value));
   v4l2_ext_control c{};
   c.id = control.id;
-  if (control.type == V4L2_CTRL_TYPE_INTEGER64) c.value64 = static_cast<std::int64_t>(value);
-  else c.value = static_cast<std::int32_t>(value);
+  if (control.type == V4L2_CTRL_TYPE_INTEGER64)
+    c.value64 = static_cast<std::int64_t>(value);
+  else
+    c.value = static_cast<std::int32_t>(value);
   v4l2_ext_controls cs{};
   cs.which = V4L2_CTRL_WHICH_CUR_VAL;
   cs.count = 1;
@@ -162,8 +176,9 @@ void WriteControl(int fd, const Control& control, double value, const std::strin
   std::string why = std::strerror(err);
   if (err == EBUSY) why += " (it cannot change while streaming)";
   if (err == EACCES) why += " (inactive: turn its auto mode off first, e.g. auto_exposure = 1 for manual)";
-  if (err == ERANGE || err == EINVAL) throw InvalidArgument("control: the driver refused " + info.name + " = " +
-                                                            std::to_string(value) + " on " + uri + ": " + why);
+  if (err == ERANGE || err == EINVAL)
+    throw InvalidArgument("control: the driver refused " + info.name + " = " + std::to_string(value) + " on " + uri +
+                          ": " + why);
   throw DeviceError(uri + ": cannot set control '" + info.name + "': " + why);
 }
 

@@ -93,8 +93,8 @@ PixelFormat DeliveredFormat(NativeFormat format, bool keep_raw) {
   return PixelFormat::kRgb888;
 }
 
-void Yuv422ToRgb(const std::uint8_t* src, std::size_t src_stride, int width, int height, bool uyvy,
-                 const YuvSpec& spec, std::uint8_t* dst, std::size_t dst_stride) {
+void Yuv422ToRgb(const std::uint8_t* src, std::size_t src_stride, int width, int height, bool uyvy, const YuvSpec& spec,
+                 std::uint8_t* dst, std::size_t dst_stride) {
   const YuvCoefficients c = Coefficients(spec);
   const Yuv422Coefficients k{c.y_offset, c.y_scale, c.rv, c.gu, c.gv, c.bu};
   auto rows = [&](const cv::Range& range) {
@@ -102,8 +102,10 @@ void Yuv422ToRgb(const std::uint8_t* src, std::size_t src_stride, int width, int
   };
   // Row bands on OpenCV's thread pool (as its own cvtColor does) for large frames; a VGA frame is about
   // 0.1 ms of SIMD work, less than waking the pool's threads costs.
-  if (static_cast<long>(width) * height >= 1280L * 720) cv::parallel_for_(cv::Range(0, height), rows, height / 64.0);
-  else rows(cv::Range(0, height));
+  if (static_cast<long>(width) * height >= 1280L * 720)
+    cv::parallel_for_(cv::Range(0, height), rows, height / 64.0);
+  else
+    rows(cv::Range(0, height));
 }
 
 void DemosaicToRgb(const std::uint8_t* src, std::size_t src_stride, int width, int height, PixelFormat pattern,

@@ -15,14 +15,14 @@ enum class NativeFormat { kYuyv, kUyvy, kGrey, kY16, kRgb24, kBgr24, kMjpeg, kBg
 
 // How 4:2:2 Y'CbCr is turned into R'G'B': the matrix (Kr, Kb) and the quantization range.
 struct YuvSpec {
-  bool bt709 = false;      // false: BT.601 (Kr 0.299, Kb 0.114); true: BT.709 (Kr 0.2126, Kb 0.0722)
-  bool full_range = false; // false: Y' 16..235, Cb Cr 16..240 (V4L2's default for Y'CbCr); true: 0..255
+  bool bt709 = false;       // false: BT.601 (Kr 0.299, Kb 0.114); true: BT.709 (Kr 0.2126, Kb 0.0722)
+  bool full_range = false;  // false: Y' 16..235, Cb Cr 16..240 (V4L2's default for Y'CbCr); true: 0..255
 };
 
 // One captured image as the driver delivered it.
 struct RawImage {
   const std::uint8_t* data = nullptr;
-  std::size_t bytes = 0;   // bytes used (JPEG: the compressed size)
+  std::size_t bytes = 0;  // bytes used (JPEG: the compressed size)
   int width = 0;
   int height = 0;
   std::size_t stride = 0;  // bytes per row (uncompressed formats)
@@ -42,8 +42,8 @@ PixelFormat DeliveredFormat(NativeFormat format, bool keep_raw);
 Frame Decode(const RawImage& raw, const YuvSpec& yuv, bool keep_raw, StreamType stream);
 
 // The building blocks, exposed for the tests.
-void Yuv422ToRgb(const std::uint8_t* src, std::size_t src_stride, int width, int height, bool uyvy,
-                 const YuvSpec& spec, std::uint8_t* dst, std::size_t dst_stride);
+void Yuv422ToRgb(const std::uint8_t* src, std::size_t src_stride, int width, int height, bool uyvy, const YuvSpec& spec,
+                 std::uint8_t* dst, std::size_t dst_stride);
 // 8-bit Bayer mosaic (`pattern` names the colours of its top-left 2x2 block, row by row) to RGB888.
 void DemosaicToRgb(const std::uint8_t* src, std::size_t src_stride, int width, int height, PixelFormat pattern,
                    std::uint8_t* dst, std::size_t dst_stride);

@@ -1,16 +1,16 @@
 #include "devices/v4l2/v4l2_device.h"
 
-#include <algorithm>
-#include <cerrno>
-#include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <fcntl.h>
 #include <linux/videodev2.h>
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/mman.h>
 #include <unistd.h>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
 
 #include "devices/options.h"
 #include "devices/v4l2/v4l2_formats.h"
@@ -42,8 +42,9 @@ std::string DevicePath(const Uri& uri) {
     ::close(fd);
     if (ok) return node;
   }
-  throw DeviceError(uri.text + ": no device: no V4L2 video-capture node in /dev (is a camera plugged in, and "
-                               "may this user open /dev/video*? Debian: group 'video')");
+  throw DeviceError(uri.text +
+                    ": no device: no V4L2 video-capture node in /dev (is a camera plugged in, and "
+                    "may this user open /dev/video*? Debian: group 'video')");
 }
 
 std::string NodeList() {
@@ -53,8 +54,8 @@ std::string NodeList() {
 }
 
 bool Matches(const VideoMode& m, const ModeRequest& r) {
-  return (!r.width || m.width == r.width) && (!r.height || m.height == r.height) &&
-         FrameRateMatches(m.fps, r.fps) && (!r.format || m.format == *r.format);
+  return (!r.width || m.width == r.width) && (!r.height || m.height == r.height) && FrameRateMatches(m.fps, r.fps) &&
+         (!r.format || m.format == *r.format);
 }
 
 }  // namespace
@@ -189,8 +190,11 @@ void V4l2Device::Start(const StartOptions& options) {
     ReleaseBuffers();
     assembler_.Stop();
     if (err == ENOSPC)
-      throw DeviceError(uri_ + ": VIDIOC_STREAMON failed: " + Errno(err) + ": the USB bus cannot reserve the "
-                        "bandwidth for " + ToString(active_mode_) + " (two cameras on one USB controller?). Use "
+      throw DeviceError(uri_ + ": VIDIOC_STREAMON failed: " + Errno(err) +
+                        ": the USB bus cannot reserve the "
+                        "bandwidth for " +
+                        ToString(active_mode_) +
+                        " (two cameras on one USB controller?). Use "
                         "format=MJPG, a lower resolution or a lower frame rate, or connect the cameras to "
                         "different USB controllers");
     throw DeviceError(uri_ + ": VIDIOC_STREAMON failed: " + Errno(err));
@@ -215,7 +219,8 @@ void V4l2Device::Configure(const NativeMode& native) {
                       (err == EBUSY ? "; another program is streaming from this camera" : ""));
   }
   const v4l2_pix_format& pix = fmt.fmt.pix;
-  if (pix.pixelformat != native.fourcc && !(native.native == NativeFormat::kMjpeg && FromFourcc(pix.pixelformat) == native.native))
+  if (pix.pixelformat != native.fourcc &&
+      !(native.native == NativeFormat::kMjpeg && FromFourcc(pix.pixelformat) == native.native))
     throw DeviceError(uri_ + ": asked for pixel format " + FourccName(native.fourcc) + ", the driver applied " +
                       FourccName(pix.pixelformat));
   VideoMode applied = native.mode;
@@ -237,13 +242,18 @@ void V4l2Device::Configure(const NativeMode& native) {
   }
   if (applied.width != native.mode.width || applied.height != native.mode.height ||
       (native.mode.fps > 0 && std::abs(applied.fps - native.mode.fps) > 1e-3 * native.mode.fps))
-    std::fprintf(stderr, "stereorig: %s: asked for %s, the driver applied %s (active_modes reports it)\n",
-                 uri_.c_str(), ToString(native.mode).c_str(), ToString(applied).c_str());
+    std::fprintf(stderr, "stereorig: %s: asked for %s, the driver applied %s (active_modes reports it)\n", uri_.c_str(),
+                 ToString(native.mode).c_str(), ToString(applied).c_str());
   active_native_ = native;
   active_mode_ = applied;
-  const std::size_t bpp = native.native == NativeFormat::kMjpeg ? 0 : static_cast<std::size_t>(
-      native.native == NativeFormat::kRgb24 || native.native == NativeFormat::kBgr24 ? 3
-      : native.native == NativeFormat::kYuyv || native.native == NativeFormat::kUyvy || native.native == NativeFormat::kY16 ? 2 : 1);
+  const std::size_t bpp =
+      native.native == NativeFormat::kMjpeg
+          ? 0
+          : static_cast<std::size_t>(native.native == NativeFormat::kRgb24 || native.native == NativeFormat::kBgr24 ? 3
+                                     : native.native == NativeFormat::kYuyv || native.native == NativeFormat::kUyvy ||
+                                             native.native == NativeFormat::kY16
+                                         ? 2
+                                         : 1);
   stride_ = std::max<std::size_t>(pix.bytesperline, bpp * pix.width);
   yuv_ = YuvSpecOf(pix);
   if (yuv_range_ != "auto") yuv_.full_range = yuv_range_ == "full";
@@ -341,7 +351,8 @@ void V4l2Device::CaptureLoop() {
       if (ok) {
         RawImage raw;
         raw.data = static_cast<const std::uint8_t*>(buffers_[b.index].start);
-        raw.bytes = std::min<std::size_t>(b.bytesused ? b.bytesused : buffers_[b.index].length, buffers_[b.index].length);
+        raw.bytes =
+            std::min<std::size_t>(b.bytesused ? b.bytesused : buffers_[b.index].length, buffers_[b.index].length);
         raw.width = active_mode_.width;
         raw.height = active_mode_.height;
         raw.stride = stride_;
@@ -418,8 +429,9 @@ CameraModel V4l2Device::Intrinsics(StreamType stream) const {
     if (streaming_) mode = active_mode_;
   }
   if (!calibration_)
-    throw DeviceError(uri_ + ": a webcam carries no calibration; calibrate it (stereorig calibrate, with a "
-                             "chessboard) and open it with calibration=FILE (ROS or OpenCV YAML)");
+    throw DeviceError(uri_ +
+                      ": a webcam carries no calibration; calibrate it (stereorig calibrate, with a "
+                      "chessboard) and open it with calibration=FILE (ROS or OpenCV YAML)");
   if (calibration_->width() != mode.width || calibration_->height() != mode.height)
     throw DeviceError(uri_ + ": the calibration " + calibration_path_ + " is for " +
                       std::to_string(calibration_->width()) + "x" + std::to_string(calibration_->height()) +

@@ -56,7 +56,7 @@ class V4l2Device final : public Device {
   void CloseLocked();
   Control FindControl(const std::string& name) const;  // with state_mutex_ held
 
-  std::string uri_;   // v4l2:///dev/videoN, in every message
+  std::string uri_;  // v4l2:///dev/videoN, in every message
   std::string path_;
   DeviceInfo info_;
   Capabilities caps_;

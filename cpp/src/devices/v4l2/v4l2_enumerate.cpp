@@ -1,10 +1,10 @@
 #include "devices/v4l2/v4l2_enumerate.h"
 
+#include <dirent.h>
+#include <sys/ioctl.h>
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <dirent.h>
-#include <sys/ioctl.h>
 
 #include "devices/v4l2/v4l2_formats.h"
 
@@ -18,8 +18,8 @@ struct Interval {
   std::uint32_t num, den;
 };
 
-constexpr Size kCommonSizes[] = {{160, 120}, {320, 240}, {640, 480}, {800, 600}, {1024, 768},
-                                 {1280, 720}, {1280, 960}, {1920, 1080}};
+constexpr Size kCommonSizes[] = {{160, 120},  {320, 240},  {640, 480},  {800, 600},
+                                 {1024, 768}, {1280, 720}, {1280, 960}, {1920, 1080}};
 constexpr std::uint32_t kCommonRates[] = {60, 30, 25, 15};
 
 std::string Text(const std::uint8_t* s, std::size_t n) {

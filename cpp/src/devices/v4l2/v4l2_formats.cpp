@@ -13,10 +13,10 @@ struct FormatEntry {
   const char* alias;  // the videodev2.h macro's suffix
 };
 const FormatEntry kFormats[] = {
-    {NativeFormat::kYuyv, V4L2_PIX_FMT_YUYV, "YUYV"},    {NativeFormat::kUyvy, V4L2_PIX_FMT_UYVY, "UYVY"},
-    {NativeFormat::kMjpeg, V4L2_PIX_FMT_MJPEG, "MJPEG"}, {NativeFormat::kRgb24, V4L2_PIX_FMT_RGB24, "RGB24"},
-    {NativeFormat::kBgr24, V4L2_PIX_FMT_BGR24, "BGR24"}, {NativeFormat::kGrey, V4L2_PIX_FMT_GREY, "GREY"},
-    {NativeFormat::kY16, V4L2_PIX_FMT_Y16, "Y16"},       {NativeFormat::kBggr8, V4L2_PIX_FMT_SBGGR8, "SBGGR8"},
+    {NativeFormat::kYuyv, V4L2_PIX_FMT_YUYV, "YUYV"},      {NativeFormat::kUyvy, V4L2_PIX_FMT_UYVY, "UYVY"},
+    {NativeFormat::kMjpeg, V4L2_PIX_FMT_MJPEG, "MJPEG"},   {NativeFormat::kRgb24, V4L2_PIX_FMT_RGB24, "RGB24"},
+    {NativeFormat::kBgr24, V4L2_PIX_FMT_BGR24, "BGR24"},   {NativeFormat::kGrey, V4L2_PIX_FMT_GREY, "GREY"},
+    {NativeFormat::kY16, V4L2_PIX_FMT_Y16, "Y16"},         {NativeFormat::kBggr8, V4L2_PIX_FMT_SBGGR8, "SBGGR8"},
     {NativeFormat::kGbrg8, V4L2_PIX_FMT_SGBRG8, "SGBRG8"}, {NativeFormat::kGrbg8, V4L2_PIX_FMT_SGRBG8, "SGRBG8"},
     {NativeFormat::kRggb8, V4L2_PIX_FMT_SRGGB8, "SRGGB8"},
 };

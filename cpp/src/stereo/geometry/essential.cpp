@@ -30,8 +30,8 @@ Points2d Normalize(const Points2d& pixels, const Eigen::Matrix3d& K) {
 }
 
 // Counts the matches of one pose candidate in front of both cameras (and nearer than max_depth).
-int CountInFront(const Rigid3d& pose, const Points2d& left, const Points2d& right, const std::vector<std::uint8_t>& mask,
-                 double max_depth, std::vector<std::uint8_t>* in_front) {
+int CountInFront(const Rigid3d& pose, const Points2d& left, const Points2d& right,
+                 const std::vector<std::uint8_t>& mask, double max_depth, std::vector<std::uint8_t>* in_front) {
   Matrix34d P1 = Matrix34d::Zero(), P2;
   P1.leftCols<3>().setIdentity();
   P2.leftCols<3>() = pose.R;
@@ -124,8 +124,9 @@ RelativePose RecoverPose(const Eigen::Matrix3d& E, const Points2d& left_normaliz
     }
   }
   if (best.num_in_front <= 0)
-    throw CalibrationError("RecoverPose: no pose candidate puts any match in front of both cameras (wrong E, "
-                           "swapped images, or points at infinity)");
+    throw CalibrationError(
+        "RecoverPose: no pose candidate puts any match in front of both cameras (wrong E, "
+        "swapped images, or points at infinity)");
   return best;
 }
 

@@ -45,7 +45,8 @@ bool HartleyNormalization(const Points2d& points, Eigen::Matrix3d* T) {
   mean_distance /= static_cast<double>(points.size());
   if (!(mean_distance > 0.0)) return false;
   // Collinear points leave no spread across their line: a rank-1 scatter matrix.
-  const Eigen::Vector2d eig = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter, Eigen::EigenvaluesOnly).eigenvalues();
+  const Eigen::Vector2d eig =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(eig(0) > 1e-10 * eig(1))) return false;
   const double s = std::sqrt(2.0) / mean_distance;
   *T << s, 0, -s * mean.x(), 0, s, -s * mean.y(), 0, 0, 1;
@@ -54,7 +55,8 @@ bool HartleyNormalization(const Points2d& points, Eigen::Matrix3d* T) {
 
 Points2d Transform(const Eigen::Matrix3d& T, const Points2d& points) {
   Points2d out(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) out[i] = T.topLeftCorner<2, 2>() * points[i] + T.topRightCorner<2, 1>();
+  for (std::size_t i = 0; i < points.size(); ++i)
+    out[i] = T.topLeftCorner<2, 2>() * points[i] + T.topRightCorner<2, 1>();
   return out;
 }
 
@@ -160,8 +162,9 @@ std::vector<Eigen::Matrix3d> SevenPointNormalized(const Points2d& left, const Po
   bool at_infinity = false;
   for (double a : CubicRealRoots(c, &at_infinity)) solutions.push_back(EnforceRank2(F2 + a * D));
   if (at_infinity && D.norm() > 0.0) solutions.push_back(EnforceRank2(D));
-  solutions.erase(std::remove_if(solutions.begin(), solutions.end(), [](const Eigen::Matrix3d& F) { return !F.allFinite(); }),
-                  solutions.end());
+  solutions.erase(
+      std::remove_if(solutions.begin(), solutions.end(), [](const Eigen::Matrix3d& F) { return !F.allFinite(); }),
+      solutions.end());
   return solutions;
 }
 

@@ -30,8 +30,7 @@ struct Score {
 // MSAC score of F. Scoring stops early (exact: the cost only grows) once the cost exceeds `bail_out`;
 // the partial score returned then compares as worse than `bail_out`.
 Score Evaluate(const Eigen::Matrix3d& F, const Points2d& left, const Points2d& right, double t2,
-               std::vector<std::uint8_t>* mask = nullptr,
-               double bail_out = std::numeric_limits<double>::infinity()) {
+               std::vector<std::uint8_t>* mask = nullptr, double bail_out = std::numeric_limits<double>::infinity()) {
   Score s;
   s.cost = 0.0;
   if (mask) mask->assign(left.size(), 0);
@@ -111,7 +110,8 @@ bool LeastSquaresStep(const Points2d& ln, const Points2d& rn, const std::vector<
 FundamentalEstimate FindFundamentalRansac(const Points2d& left, const Points2d& right,
                                           const FundamentalRansacOptions& options) {
   geometry::CheckMatches(left, right, 8, "FindFundamentalRansac");
-  Require(std::isfinite(options.threshold_px) && options.threshold_px > 0, "threshold_px", "a positive number of pixels");
+  Require(std::isfinite(options.threshold_px) && options.threshold_px > 0, "threshold_px",
+          "a positive number of pixels");
   Require(options.confidence > 0 && options.confidence < 1, "confidence", "in (0, 1)");
   Require(options.max_iterations >= 1, "max_iterations", ">= 1");
   Eigen::Matrix3d T1, T2;

@@ -70,7 +70,8 @@ void CorrectMatches(const Eigen::Matrix3d& F, const Points2d& left, const Points
                     Points2d* right_corrected) {
   geometry::CheckFinite(F, "F");
   geometry::CheckMatches(left, right, 0, "CorrectMatches");
-  Require(left_corrected != nullptr && right_corrected != nullptr, "left_corrected, right_corrected", "non-null outputs");
+  Require(left_corrected != nullptr && right_corrected != nullptr, "left_corrected, right_corrected",
+          "non-null outputs");
   const Eigen::Matrix2d Et = F.topLeftCorner<2, 2>();
   Points2d l(left.size()), r(right.size());
   for (std::size_t i = 0; i < left.size(); ++i) {
@@ -104,8 +105,8 @@ void CorrectMatches(const Eigen::Matrix3d& F, const Points2d& left, const Points
   right_corrected->swap(r);
 }
 
-std::vector<Eigen::Vector3d> TriangulateOptimal(const Matrix34d& P_left, const Matrix34d& P_right,
-                                                const Points2d& left, const Points2d& right) {
+std::vector<Eigen::Vector3d> TriangulateOptimal(const Matrix34d& P_left, const Matrix34d& P_right, const Points2d& left,
+                                                const Points2d& right) {
   const Eigen::Matrix3d F = FundamentalFromProjections(P_left, P_right);
   geometry::CheckMatches(left, right, 0, "TriangulateOptimal");
   Points2d l, r;

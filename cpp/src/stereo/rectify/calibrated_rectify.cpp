@@ -36,8 +36,8 @@ void RectifyPixels(const CameraModel& camera, const char* which, const double* p
 // OpenCV's principal point of one rectified view: the image corners (pixel centres (0, 0) .. (w-1, h-1)),
 // undistorted, rotated by R and projected with focal length f about (0, 0); the principal point that centres
 // their mean on the image centre ((w - 1) / 2, (h - 1) / 2).
-Eigen::Vector2d CentringPrincipalPoint(const CameraModel& camera, const char* which, const Eigen::Matrix3d& R,
-                                       double f, int w, int h) {
+Eigen::Vector2d CentringPrincipalPoint(const CameraModel& camera, const char* which, const Eigen::Matrix3d& R, double f,
+                                       int w, int h) {
   const double corners[8] = {0, 0, w - 1.0, 0, 0, h - 1.0, w - 1.0, h - 1.0};
   double q[8];
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
@@ -125,8 +125,7 @@ void ResolveImageSize(const CameraModel& left, const CameraModel& right, const S
   Require(left.width() > 0 && left.height() > 0, "left", "camera has no image size; pass image_size");
   Require(right.width() == left.width() && right.height() == left.height(), "right",
           "camera size " + std::to_string(right.width()) + "x" + std::to_string(right.height()) +
-              " differs from the left camera's " + std::to_string(left.width()) + "x" +
-              std::to_string(left.height()));
+              " differs from the left camera's " + std::to_string(left.width()) + "x" + std::to_string(left.height()));
   *w = left.width();
   *h = left.height();
 }
@@ -169,8 +168,7 @@ StereoRectifyResult StereoRectify(const CameraModel& left, const CameraModel& ri
   // One focal length for both views: the mean of the focal lengths across the baseline (fy for a horizontal
   // rig, so rows keep their scale), scaled to the new image's size along that direction.
   const int across = axis ^ 1;
-  const double size_ratio =
-      axis == 1 ? 0.5 * new_w / static_cast<double>(w) : 0.5 * new_h / static_cast<double>(h);
+  const double size_ratio = axis == 1 ? 0.5 * new_w / static_cast<double>(w) : 0.5 * new_h / static_cast<double>(h);
   double f = (left.K()(across, across) + right.K()(across, across)) * size_ratio;
 
   Eigen::Vector2d c1 = CentringPrincipalPoint(left, "left", R1, f, w, h);

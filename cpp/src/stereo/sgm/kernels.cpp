@@ -9,8 +9,8 @@
 #ifndef HWY_WANT_AVX3_DL
 #define HWY_WANT_AVX3_DL  // AVX-512 VNNI/BITALG/VPOPCNTDQ: native byte popcount for the census costs
 #endif
-#include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/cache_control.h>
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
 #include <algorithm>
@@ -134,8 +134,7 @@ HWY_INLINE void MinLanes8Joint(const V* v, uint16_t* out) {
   const __m512i c = v[NP > 2 ? 2 : 0].raw, e = v[NP > 3 ? 3 : 0].raw;
   // 128-bit blocks: [a0..a3] x [b0..b3] -> [a0^a2, a1^a3, b0^b2, b1^b3] (^ = min), same for c, e.
   const __m512i ab = _mm512_min_epu8(_mm512_shuffle_i64x2(a, b, 0x44), _mm512_shuffle_i64x2(a, b, 0xEE));
-  const __m512i ce = NP > 2 ? _mm512_min_epu8(_mm512_shuffle_i64x2(c, e, 0x44), _mm512_shuffle_i64x2(c, e, 0xEE))
-                            : ab;
+  const __m512i ce = NP > 2 ? _mm512_min_epu8(_mm512_shuffle_i64x2(c, e, 0x44), _mm512_shuffle_i64x2(c, e, 0xEE)) : ab;
   // -> block k holds 16 partial minima of vector k.
   __m512i s = _mm512_min_epu8(_mm512_shuffle_i64x2(ab, ce, 0x88), _mm512_shuffle_i64x2(ab, ce, 0xDD));
   s = _mm512_min_epu8(s, _mm512_shuffle_epi32(s, _MM_PERM_BADC));  // 8 per block, in both qwords
@@ -144,7 +143,8 @@ HWY_INLINE void MinLanes8Joint(const V* v, uint16_t* out) {
   s = _mm512_min_epu8(s, _mm512_srli_epi64(s, 8));  // byte 0 of each qword: the minimum of its block
 #if HWY_TARGET == HWY_AVX3_DL
   const __m512i gather = _mm512_set_epi32(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x30201000);
-  const uint32_t r = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_permutexvar_epi8(gather, s))));
+  const uint32_t r =
+      static_cast<uint32_t>(_mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_permutexvar_epi8(gather, s))));
   for (int k = 0; k < NP; ++k) out[k] = static_cast<uint16_t>((r >> (8 * k)) & 0xFF);
 #else
   const uint64_t r = static_cast<uint64_t>(_mm_cvtsi128_si64(_mm512_cvtepi64_epi8(s)));  // qword k -> byte k
@@ -369,7 +369,7 @@ class RowSweep {
   T* hb_[2];
   uint16_t h_min_ = 0;
   hn::Vec<hn::ScalableTag<T>> h_minv_ = hn::Zero(hn::ScalableTag<T>());  // kVectorHMin: h_min_ in every lane
-  int dx_[NP > 1 ? NP - 1 : 1] = {};  // x offset of each row path's previous pixel
+  int dx_[NP > 1 ? NP - 1 : 1] = {};                                     // x offset of each row path's previous pixel
   const T* prev_l_[NP > 1 ? NP - 1 : 1] = {};
   const uint16_t* p2_[NP > 1 ? NP - 1 : 1] = {};  // P2 row of each row path
   const uint16_t* prev_min_[NP > 1 ? NP - 1 : 1] = {};
@@ -461,8 +461,15 @@ void WtaRow(const uint16_t* a, const uint16_t* b, int width, int min_disp, int d
 void BlockRow(const BlockRowArgs& args);  // block_kernels.cpp (the same targets)
 
 const Kernels* GetTargetKernels() {
-  static const Kernels k = {hwy::TargetName(HWY_TARGET), static_cast<int>(hn::Lanes(hn::ScalableTag<uint8_t>())),
-                            HWY_TARGET != HWY_SCALAR, &CensusRow, &CensusRow8, &CostRow, &PassRows, &WtaRow, &BlockRow};
+  static const Kernels k = {hwy::TargetName(HWY_TARGET),
+                            static_cast<int>(hn::Lanes(hn::ScalableTag<uint8_t>())),
+                            HWY_TARGET != HWY_SCALAR,
+                            &CensusRow,
+                            &CensusRow8,
+                            &CostRow,
+                            &PassRows,
+                            &WtaRow,
+                            &BlockRow};
   return &k;
 }
 
@@ -493,7 +500,8 @@ std::string Lower(std::string s) {
 // Index of a target in Highway's dispatch table (see HWY_EXPORT): the emulated one is the last entry.
 size_t TableIndex(int64_t target) {
   if (target == HWY_EMU128 || target == HWY_SCALAR) return HWY_MAX_DYNAMIC_TARGETS + 1;
-  return static_cast<size_t>(hwy::Num0BitsBelowLS1Bit_Nonzero64(static_cast<uint64_t>(HWY_CHOSEN_TARGET_SHIFT(target))));
+  return static_cast<size_t>(
+      hwy::Num0BitsBelowLS1Bit_Nonzero64(static_cast<uint64_t>(HWY_CHOSEN_TARGET_SHIFT(target))));
 }
 
 const std::vector<Entry>& Entries() {

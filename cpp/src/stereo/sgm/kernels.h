@@ -34,30 +34,30 @@ struct PathRowBuffers {
 };
 
 struct PassRowArgs {
-  const uint8_t* cost;        // width * dp matching costs of the row
-  int width, dp, d;           // image width, padded and real disparity counts
-  const uint16_t* pad_mask;   // dp entries: 0 for d < this->d, kInf for padding lanes
+  const uint8_t* cost;       // width * dp matching costs of the row
+  int width, dp, d;          // image width, padded and real disparity counts
+  const uint16_t* pad_mask;  // dp entries: 0 for d < this->d, kInf for padding lanes
   uint16_t p1;
   // P2 of the step into pixel x of this row along each path, p2_row[k][x]: k = 0 the horizontal path (from
   // its previous pixel; not read at the first one), 1..3 the vertical and diagonal A / B paths (from the
   // previous row; not read when first_row or when that pixel is outside the image). Precomputed per image.
   const uint16_t* p2_row[4];
   bool first_row;
-  int paths;                  // PathFlags: exactly one of kPathRight / kPathLeft, any of the others
-  PathRowBuffers rows[3];     // vertical, diag A, diag B
-  bool narrow;                // 8-bit path costs (allowed when max cost + P2 <= kMaxNarrow; exact, twice the lanes)
-  void* h_buf;                // 2 * dp path-cost elements for the horizontal path (64-byte aligned)
-  const void* zeros;          // dp + 2 zero elements, from index -1: the "previous pixel" of a path that starts
-  uint16_t* sum;              // width * dp output: sum of this pass's path costs
+  int paths;               // PathFlags: exactly one of kPathRight / kPathLeft, any of the others
+  PathRowBuffers rows[3];  // vertical, diag A, diag B
+  bool narrow;             // 8-bit path costs (allowed when max cost + P2 <= kMaxNarrow; exact, twice the lanes)
+  void* h_buf;             // 2 * dp path-cost elements for the horizontal path (64-byte aligned)
+  const void* zeros;       // dp + 2 zero elements, from index -1: the "previous pixel" of a path that starts
+  uint16_t* sum;           // width * dp output: sum of this pass's path costs
 };
 
 // Result of the winner-take-all of one pixel (disparity index = d - min_disparity).
 struct WtaPixel {
-  int16_t best;      // -1: no valid disparity
-  uint16_t cost;     // cost at best
-  uint16_t second;   // lowest cost with |d - best| > 1 (kInf if none)
-  uint16_t before;   // cost at best - 1 (kInf if none)
-  uint16_t after;    // cost at best + 1 (kInf if none)
+  int16_t best;     // -1: no valid disparity
+  uint16_t cost;    // cost at best
+  uint16_t second;  // lowest cost with |d - best| > 1 (kInf if none)
+  uint16_t before;  // cost at best - 1 (kInf if none)
+  uint16_t after;   // cost at best + 1 (kInf if none)
 };
 
 // One row of the block matcher (sum of absolute differences over a (2 radius + 1)^2 window). The column sums
@@ -73,18 +73,18 @@ struct BlockRowArgs {
   const uint8_t* add_right;  // its right row, reversed (see above)
   const uint8_t* sub_left;   // the rows leaving it, or null
   const uint8_t* sub_right;
-  uint16_t* colsum;          // (width + 2 radius) * dp
+  uint16_t* colsum;  // (width + 2 radius) * dp
   int width, radius, min_disp, d, dp;
-  uint16_t* acc;             // dp entries
-  uint16_t* tscratch;        // 3 * dp entries (64-byte aligned), as wta_row
-  uint32_t* rscratch;        // width + dp entries
-  WtaPixel* out;             // width winners, or null: update the column sums only
-  int16_t* right_best;       // width right winners (with out)
+  uint16_t* acc;        // dp entries
+  uint16_t* tscratch;   // 3 * dp entries (64-byte aligned), as wta_row
+  uint32_t* rscratch;   // width + dp entries
+  WtaPixel* out;        // width winners, or null: update the column sums only
+  int16_t* right_best;  // width right winners (with out)
 };
 
 struct Kernels {
   const char* name;
-  int lanes8;  // dp must be a multiple of this
+  int lanes8;       // dp must be a multiple of this
   bool has_narrow;  // pass_row supports narrow (8-bit) path costs (not on the 1-lane scalar target)
   // Census planes of one row: rows[0..h) point at the window's padded grey rows (pixel x at rows[i][x],
   // x in [-rx, width + rx + 64)), bit k of the descriptor compares window pixel k with the centre.
@@ -95,8 +95,8 @@ struct Kernels {
   // Hamming costs of one row: left planes at x, right planes reversed (rrev[p][j] = right[p][width-1-j]
   // for j in [min_j, max_j), padded outside the image). cost[x * dp + d] for d < dp; d outside the
   // still-possible range gets invalid_cost.
-  void (*cost_row)(const uint8_t* const* left, const uint8_t* const* rrev, int nplanes, int width, int min_disp,
-                   int d, int dp, uint8_t invalid_cost, uint8_t* cost);
+  void (*cost_row)(const uint8_t* const* left, const uint8_t* const* rrev, int nplanes, int width, int min_disp, int d,
+                   int dp, uint8_t invalid_cost, uint8_t* cost);
   // One row of a pass, or (second != null) two consecutive rows interleaved; second's previous-row buffers are
   // first's current ones, and its current ones first's previous ones (free once first has moved 2 px on).
   void (*pass_rows)(const PassRowArgs& first, const PassRowArgs* second);

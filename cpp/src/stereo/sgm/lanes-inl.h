@@ -206,8 +206,7 @@ HWY_INLINE void RightWtaChunk(D d16, const RightWta& r, int x, int i, V v, V iot
   lower_i = cur_i;
   const auto better = hn::Lt(v, slid_c);
   hn::StoreU(hn::IfThenElse(better, v, slid_c), d16, r.wcost + i);
-  hn::StoreU(hn::IfThenElse(better, hn::Add(iota, hn::Set(d16, static_cast<uint16_t>(i))), slid_i), d16,
-             r.widx + i);
+  hn::StoreU(hn::IfThenElse(better, hn::Add(iota, hn::Set(d16, static_cast<uint16_t>(i))), slid_i), d16, r.widx + i);
 }
 // After pixel x's last chunk: the entry that left the window (old top lane, now the top lane of lower_*) is
 // final. The whole chunk is stored so that lane lands at W-1-x+dp; the lanes below it are rewritten later.

@@ -32,8 +32,12 @@ constexpr double kSphereRadius = 350.0;
 
 struct View {
   View(int w, int h, double horizontal_fov = kDefaultHfov, double vertical_fov = kDefaultVfov)
-      : width(w), height(h), hfov(horizontal_fov), vfov(vertical_fov),
-        fx((w / 2.0) / std::tan(horizontal_fov / 2.0)), fy((h / 2.0) / std::tan(vertical_fov / 2.0)) {}
+      : width(w),
+        height(h),
+        hfov(horizontal_fov),
+        vfov(vertical_fov),
+        fx((w / 2.0) / std::tan(horizontal_fov / 2.0)),
+        fy((h / 2.0) / std::tan(vertical_fov / 2.0)) {}
   int width;  // the full mode's resolution (before cropping)
   int height;
   double hfov;
@@ -48,7 +52,6 @@ struct Rgb {
 
 // Frame period in microseconds for a frame rate; the virtual camera's timestamps are index * period.
 inline std::uint64_t PeriodMicroseconds(int fps) { return (2000000ull / fps + 1) / 2; }  // 30 -> 33333
-
 
 // Distance along z (mm) of the first surface seen by pixel (u, v) of the full, unmirrored image, or 0 for
 // no measurement. `sphere` (optional) tells whether the sphere was hit.

@@ -42,8 +42,7 @@ std::vector<OniVideoMode> ModesOf(OniSensorType type) {
       return {Mode(ONI_PIXEL_FORMAT_RGB888, 640, 480, 30), Mode(ONI_PIXEL_FORMAT_YUV422, 640, 480, 30),
               Mode(ONI_PIXEL_FORMAT_RGB888, 320, 240, 30), Mode(ONI_PIXEL_FORMAT_YUV422, 320, 240, 30),
               Mode(ONI_PIXEL_FORMAT_RGB888, 320, 240, 60)};
-    default:
-      return {Mode(ONI_PIXEL_FORMAT_GRAY16, 640, 480, 30), Mode(ONI_PIXEL_FORMAT_GRAY16, 320, 240, 30)};
+    default: return {Mode(ONI_PIXEL_FORMAT_GRAY16, 640, 480, 30), Mode(ONI_PIXEL_FORMAT_GRAY16, 320, 240, 30)};
   }
 }
 

@@ -32,8 +32,12 @@ bool Take(const void* data, int size, T* value) {
 }  // namespace
 
 VcamStream::VcamStream(OniSensorType type, const std::vector<OniVideoMode>& modes, const DeviceClock* clock)
-    : type_(type), modes_(modes), clock_(clock), mode_(modes.front()),
-      hfov_(static_cast<float>(kDefaultHfov)), vfov_(static_cast<float>(kDefaultVfov)) {}
+    : type_(type),
+      modes_(modes),
+      clock_(clock),
+      mode_(modes.front()),
+      hfov_(static_cast<float>(kDefaultHfov)),
+      vfov_(static_cast<float>(kDefaultVfov)) {}
 
 VcamStream::~VcamStream() { stop(); }
 
@@ -44,18 +48,14 @@ OniBool VcamStream::isPropertySupported(int id) {
     case ONI_STREAM_PROPERTY_MIRRORING:
     case ONI_STREAM_PROPERTY_HORIZONTAL_FOV:
     case ONI_STREAM_PROPERTY_VERTICAL_FOV:
-    case ONI_STREAM_PROPERTY_STRIDE:
-      return TRUE;
+    case ONI_STREAM_PROPERTY_STRIDE: return TRUE;
     case ONI_STREAM_PROPERTY_MAX_VALUE:
-    case ONI_STREAM_PROPERTY_MIN_VALUE:
-      return type_ == ONI_SENSOR_DEPTH;
+    case ONI_STREAM_PROPERTY_MIN_VALUE: return type_ == ONI_SENSOR_DEPTH;
     case ONI_STREAM_PROPERTY_AUTO_EXPOSURE:
     case ONI_STREAM_PROPERTY_AUTO_WHITE_BALANCE:
     case ONI_STREAM_PROPERTY_EXPOSURE:
-    case ONI_STREAM_PROPERTY_GAIN:
-      return type_ == ONI_SENSOR_COLOR;
-    default:
-      return FALSE;
+    case ONI_STREAM_PROPERTY_GAIN: return type_ == ONI_SENSOR_COLOR;
+    default: return FALSE;
   }
 }
 
@@ -184,8 +184,8 @@ void VcamStream::stop() {
 void VcamStream::Run() {
   std::unique_lock<std::mutex> lock(mutex_);
   const std::uint64_t period = PeriodMicroseconds(mode_.fps);
-  const auto since = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() -
-                                                                           clock_->origin);
+  const auto since =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - clock_->origin);
   // The first frame is the next tick of the device clock after start.
   std::int64_t index = static_cast<std::int64_t>(static_cast<std::uint64_t>(since.count()) / period) + 1;
   while (running_) {
