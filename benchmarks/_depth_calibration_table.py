@@ -207,7 +207,8 @@ def depth_calibration_table() -> None:
         f"{max(dist):.2f} m (poses from the IR calibration); bias RMS over 0.5-4 m (mm)"
     )
     print(
-        f"{'simulated bias':<24} {'degree':>6} {'before':>8} {'after':>8} {'removed':>8} {'fit resid':>9} {'samples':>8}"
+        f"{'simulated bias':<24} {'degree':>6} {'before':>8} {'after':>8} {'removed':>8} "
+        f"{'fit resid':>9} {'samples':>8}"
     )
     ir_cal = cal.ir_calibration
     k_of = {n: k for k, n in enumerate(ir_cal.view_names)}

@@ -5,10 +5,9 @@ numpy, a file parser written here, straightforward per-pixel registration in num
 
 from __future__ import annotations
 
-import math
 import struct
 from pathlib import Path
-from typing import Any, Dict, Tuple
+from typing import Dict, Tuple
 
 import numpy as np
 import pytest

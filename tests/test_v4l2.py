@@ -450,7 +450,8 @@ def test_rig_pairs_the_two_cameras_by_kernel_timestamp_and_reports_the_skew() ->
     skews = np.array([p.skew for p in pairs])
     print(
         f"\nrig video0+video1 640x360@30: skew {np.median(skews) * 1e3:+.2f} ms "
-        f"(min {skews.min() * 1e3:+.2f}, max {skews.max() * 1e3:+.2f} ms; vivid's timing jitters under the emulated CPU), "
+        f"(min {skews.min() * 1e3:+.2f}, max {skews.max() * 1e3:+.2f} ms; "
+        "vivid's timing jitters under the emulated CPU), "
         f"pairs {stats.frame_sets}, unpaired frames {stats.unpaired}"
     )
     for p in pairs:

@@ -246,7 +246,8 @@ def calibrate(
     have one size. ``options`` are those of :func:`calibrate_camera`. ``progress(done, total, name)`` is called
     as detection advances. ``board_plane_passes`` times, the corners are then re-localized in a fronto-parallel,
     undistorted resampling of each view made with the current calibration (Datta et al. 2009: lens curvature and
-    perspective no longer bias the refiner) and the camera is calibrated again; 0 keeps the image-space corners. Raises :class:`stereorig.CalibrationError` when fewer than 3 images show the board.
+    perspective no longer bias the refiner) and the camera is calibrated again; 0 keeps the image-space corners. Raises
+    :class:`stereorig.CalibrationError` when fewer than 3 images show the board.
     """
     from stereorig.targets import as_target, detect_many
 

@@ -53,7 +53,8 @@ def open(uri: str, **options: OptionValue) -> Device:  # stereorig.open, like gz
     ``openni2:///path/file.oni`` (options ``speed=1.0`` real time, ``0`` as fast as possible; ``loop=True``),
     ``freenect://0``, ``playback:///path/DIR`` (``speed``, ``loop``), ``stereo://`` with ``left=URI, right=URI``
     (``tolerance`` seconds, ``clock="device"|"host"``, ``calibration=FILE`` for rectified pairs; a pair's frames
-    are ``frames.left`` / ``frames.right``, their offset ``frames.skew``). Options may also be given in the URI's query (``?speed=0&loop=1``); keyword arguments win.
+    are ``frames.left`` / ``frames.right``, their offset ``frames.skew``). Options may also be given in the URI's query
+    (``?speed=0&loop=1``); keyword arguments win.
     Unknown options raise ValueError; a missing device raises DeviceError."""
     if not isinstance(uri, str):
         raise TypeError(f"uri: expected a str such as 'openni2://', got {type(uri).__name__}")

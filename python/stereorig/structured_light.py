@@ -108,7 +108,8 @@ def decode_speckle(
     or StereoSGM (``"sgm"``) over the disparities of depths [z_min, z_max], then 1/Z = 1/z0 + d/(f b).
     ir, reference: (H, W) uint8/uint16 of one shape (undistorted), read without copying. options:
     block_size, census, paths, p1, p2, uniqueness, lr_check, subpixel, speckle_size, speckle_range,
-    normalize_window (local contrast normalization before matching, 15 px; 0 = off), normalize_eps, num_threads. With ``return_disparity`` returns (depth, disparity). For a stream build a
+    normalize_window (local contrast normalization before matching, 15 px; 0 = off), normalize_eps, num_threads. With
+    ``return_disparity`` returns (depth, disparity). For a stream build a
     :class:`SpeckleDecoder` once. The GIL is released while matching."""
     if method not in ("block", "sgm"):
         raise ValueError(f'method: expected "block" or "sgm", got {method!r}')

@@ -11,7 +11,6 @@ binary PLY (metres when the calibration's baseline is in metres).
 from __future__ import annotations
 
 import argparse
-import os
 from typing import Optional, Tuple
 
 import numpy as np

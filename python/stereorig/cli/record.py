@@ -1,4 +1,4 @@
-"""``stereorig record URI [-o OUT] [--bag FILE] [--frames N | --seconds S] [--streams depth,color,ir] [--registration]``.
+"""``stereorig record URI [-o OUT] [--bag FILE] [--frames N | --seconds S] [--streams S,...] [--registration]``.
 
 OUT ending in ``.oni`` records natively through OpenNI2 (openni2:// devices only); any other OUT is a folder in
 the portable format (16-bit PNG depth and IR, RGB PNG colour, frames.csv with device and host timestamps, and

@@ -15,7 +15,8 @@ for a one-camera device and ``BASE_<namespace>_optical_frame`` otherwise (``came
 registered depth is in the colour camera's frame, with its camera_info.
 
 Stamps come from one :class:`StampMapper` per device clock, fed by one stream of sensor 0 (a rig's right camera
-may have its own clock, and a device's streams may stamp one instant a little apart). A rig pair gets the *left* frame's stamp on both sides, since stereo_image_proc pairs by
+may have its own clock, and a device's streams may stamp one instant a little apart). A rig pair gets the *left* frame's
+stamp on both sides, since stereo_image_proc pairs by
 exact stamps; the pair's skew (``FrameSet.skew``) is the caller's to report. Other frames are stamped from their
 own device time, so depth and colour of one instant share a stamp.
 """
