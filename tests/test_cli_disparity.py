@@ -14,7 +14,7 @@ import stereorig
 from stereorig.cli.main import main
 from stereorig.pointcloud import read_ply
 
-STEREO_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "stereo"
+STEREO_DATA = Path(__file__).resolve().parent / "data" / "middlebury"
 TEDDY = STEREO_DATA / "teddy"
 
 

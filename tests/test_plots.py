@@ -22,7 +22,7 @@ NAMES = ["per_view_error.png", "residuals.png", "coverage.png", "uncertainty.png
 
 
 class FakeCalibration:
-    """Exactly the attributes of /work/notes/calib_api.md's CameraCalibration, nothing else (slots)."""
+    """Exactly the attributes of stereorig.CameraCalibration that the plots read (plots.py), nothing else (slots)."""
 
     __slots__ = (
         "camera",

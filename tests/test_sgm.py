@@ -12,14 +12,14 @@ import pytest
 import stereorig
 from stereorig.pointcloud import read_ply, write_ply
 
-STEREO_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "stereo"
+STEREO_DATA = Path(__file__).resolve().parent / "data" / "middlebury"
 Pair = Tuple[npt.NDArray[np.generic], npt.NDArray[np.generic], npt.NDArray[np.float64]]
 
 
 @pytest.fixture(scope="module")
 def teddy() -> Pair:
     d = STEREO_DATA / "teddy"
-    assert (d / "left.png").is_file(), f"{d} is missing (the shared stereo data)"
+    assert (d / "left.png").is_file(), f"{d} is missing (tests/data/middlebury)"
     gt = stereorig.imread(d / "disp2.pgm").astype(np.float64) / 4.0  # Middlebury 2003: 4 x disparity, 0 unknown
     return stereorig.imread(d / "left.png"), stereorig.imread(d / "right.png"), gt
 

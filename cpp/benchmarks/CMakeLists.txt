@@ -10,7 +10,7 @@ add_executable(bench_sgm bench_sgm.cpp)
 target_link_libraries(bench_sgm PRIVATE stereorig opencv_calib3d opencv_imgcodecs opencv_imgproc opencv_core)
 target_compile_options(bench_sgm PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(bench_sgm PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data"
-  STEREORIG_STEREO_DATA="${PROJECT_SOURCE_DIR}/../shared/data/stereo")
+  STEREORIG_STEREO_DATA="${PROJECT_SOURCE_DIR}/tests/data/middlebury")
 
 # Calibration solve vs cv::calibrateCamera on the same corners: benchmarks/calibration.py runs it.
 add_executable(bench_calibration bench_calibration.cpp)

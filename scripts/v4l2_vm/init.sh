@@ -31,9 +31,9 @@ done < /etc/modules.boot
 
 # 9p: msize 512000 is the largest the virtio transport of this kernel takes; `loose` caches the read-only root.
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000,cache=loose,ro hostroot /host || fail "mount hostroot"
-mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 work /work || fail "mount work"
-[ -f /work/job.conf ] || fail "no job.conf in the work folder"
-. /work/job.conf  # VIVID_OPTS, WORKDIR (host path of /work)
+mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 work /job || fail "mount work"
+[ -f /job/job.conf ] || fail "no job.conf in the work folder"
+. /job/job.conf  # VIVID_OPTS, WORKDIR (host path of /job), TMP_BINDS
 
 while read -r module; do
   case "$module" in
@@ -50,9 +50,19 @@ mount -t devtmpfs devtmpfs /host/dev || fail "mount /host/dev"
 mkdir -p /host/dev/pts /host/dev/shm
 mount -t devpts devpts /host/dev/pts
 mount -t tmpfs -o mode=1777 tmpfs /host/dev/shm
+# The guest's /tmp is its own tmpfs. Folders of the run under the host's /tmp (TMP_BINDS: a checkout cloned
+# there, its venv) are bound back at the same paths, read-only, from the host root share's view of /tmp.
+if [ -n "$TMP_BINDS" ]; then
+  mkdir -p /hosttmp
+  mount -o bind /host/tmp /hosttmp || fail "bind the host's /tmp"
+fi
 mount -t tmpfs -o mode=1777 tmpfs /host/tmp || fail "mount /host/tmp"
+for path in $TMP_BINDS; do
+  mkdir -p "/host$path" || fail "mkdir $path"
+  mount -o bind "/hosttmp${path#/tmp}" "/host$path" || fail "bind $path"
+done
 [ -d /host/run ] && mount -t tmpfs tmpfs /host/run
-mount -o bind /work "/host$WORKDIR" || fail "bind $WORKDIR"
+mount -o bind /job "/host$WORKDIR" || fail "bind $WORKDIR"
 
 marker "command-start uptime=$(cut -d' ' -f1 /proc/uptime)"
 chroot /host /bin/sh "$WORKDIR/command.sh" < /dev/null
@@ -63,5 +73,5 @@ if [ "$status" -ne 0 ]; then
 fi
 marker "exit=$status uptime=$(cut -d' ' -f1 /proc/uptime)"
 umount "/host$WORKDIR" 2>/dev/null
-umount /work 2>/dev/null
+umount /job 2>/dev/null
 halt_vm

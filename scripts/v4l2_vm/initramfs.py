@@ -80,7 +80,7 @@ def ensure_initramfs(kernel: Kernel) -> Path:
                 dirs.add(d)
                 archive.directory(d)
 
-    for d in ("bin", "dev", "proc", "sys", "tmp", "host", "work", "etc"):
+    for d in ("bin", "dev", "proc", "sys", "tmp", "host", "job", "etc"):
         mkdirs(d + "/x")
     # The kernel opens /dev/console for init before anything can mount devtmpfs.
     archive.char_device("dev/console", 5, 1)

@@ -26,7 +26,7 @@ from .ros_paths import RECEIVE_TIMEOUT, START_TIMEOUT
 from .ros_rig import Collector, wait_for_connections
 
 STEREO_IMAGE_PROC = "/usr/lib/stereo_image_proc/stereo_image_proc"
-DATA = Path("/work/shared/data/stereo")
+DATA = Path(__file__).resolve().parents[1] / "data" / "middlebury"
 THEIRS = "/stereo"  # stereo_image_proc's namespace; our nodes read its inputs through remapping
 OURS = "/ours"
 NO_FILL = "/ours_nofill"  # our node with hole filling off, so that it leaves invalid pixels
