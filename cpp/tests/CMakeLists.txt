@@ -6,6 +6,10 @@ function(stereorig_add_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE stereorig GTest::gtest_main opencv_calib3d opencv_imgcodecs opencv_imgproc)
   target_compile_definitions(${name} PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/tests)  # sanitizer_scale.h
+  if(STEREORIG_SANITIZE)
+    target_compile_definitions(${name} PRIVATE STEREORIG_SANITIZER_BUILD)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -79,6 +80,12 @@ CvCalibration CalibrateWithOpenCv(const std::vector<Detection>& detections, cons
 // point reflection. A regular s x s grid would quantise axis-aligned edges to 1/(2s) px and, for odd s, put
 // samples on edges through pixel centres; this set is point-symmetric and has 288 distinct x and y offsets.
 // Then a Gaussian blur (float, 0..255).
+//
+// Most pixels lie inside one square (or wholly off the board), where all 288 samples agree; those are found
+// exactly and cheaply, so the sampling runs only along edges (under the sanitizers a full render took a minute):
+// the homography maps the pixel square to a convex quadrilateral, and when its four corners lie in the same
+// (convex) square, so does every sample. Off the board, which is not convex, the same holds away from the
+// board's four corners. The image is the same, bit for bit, as sampling every pixel.
 cv::Mat RenderClean(cv::Size size, const Eigen::Matrix3d& H, int cols, int rows, double blur) {
   const Eigen::Matrix3d Hinv = H.inverse();
   constexpr int kN = 144, kA = 89;
@@ -88,19 +95,39 @@ cv::Mat RenderClean(cv::Size size, const Eigen::Matrix3d& H, int cols, int rows,
     offsets.push_back(o);
     offsets.push_back(-o);
   }
-  cv::Mat img(size, CV_32F);
   const double dark = 40, bright = 210;
+  // The square a board point is in (row-major over the (cols + 1) x (rows + 1) squares), -1 off the board.
+  auto square = [&](const Eigen::Vector3d& image_point) {
+    const Eigen::Vector2d b = (Hinv * image_point).hnormalized();
+    const bool on = b.x() >= 0 && b.y() >= 0 && b.x() < cols + 1 && b.y() < rows + 1;
+    return on ? static_cast<int>(std::floor(b.y())) * (cols + 1) + static_cast<int>(std::floor(b.x())) : -1;
+  };
+  auto value = [&](int sq) { return sq >= 0 && (sq / (cols + 1) + sq % (cols + 1)) % 2 == 0 ? dark : bright; };
+  std::vector<Eigen::Vector2d> board_corners;
+  for (const auto& c : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(cols + 1, 0, 1), Eigen::Vector3d(0, rows + 1, 1),
+                        Eigen::Vector3d(cols + 1, rows + 1, 1)})
+    board_corners.push_back((H * c).hnormalized());
+  cv::Mat img(size, CV_32F);
   for (int y = 0; y < size.height; ++y)
     for (int x = 0; x < size.width; ++x) {
+      int corner_square[4];
+      bool in_front = true;
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d p(x + (k % 2 ? 0.5 : -0.5), y + (k / 2 ? 0.5 : -0.5), 1.0);
+        in_front = in_front && Hinv.row(2).dot(p) > 0;
+        corner_square[k] = square(p);
+      }
+      bool uniform =
+          in_front && std::all_of(corner_square + 1, corner_square + 4, [&](int sq) { return sq == corner_square[0]; });
+      if (uniform && corner_square[0] < 0)
+        for (const auto& c : board_corners) uniform = uniform && (std::abs(c.x() - x) > 3 || std::abs(c.y() - y) > 3);
+      if (uniform) {
+        img.at<float>(y, x) = static_cast<float>(value(corner_square[0]));
+        continue;
+      }
       double sum = 0;
       // Board coordinates are affine in the pixel offset only approximately; map every sample exactly.
-      for (const auto& o : offsets) {
-        const Eigen::Vector2d b = (Hinv * Eigen::Vector3d(x + o.x(), y + o.y(), 1.0)).hnormalized();
-        const bool on = b.x() >= 0 && b.y() >= 0 && b.x() < cols + 1 && b.y() < rows + 1;
-        const bool is_dark =
-            on && ((static_cast<int>(std::floor(b.x())) + static_cast<int>(std::floor(b.y()))) % 2 == 0);
-        sum += is_dark ? dark : bright;
-      }
+      for (const auto& o : offsets) sum += value(square(Eigen::Vector3d(x + o.x(), y + o.y(), 1.0)));
       img.at<float>(y, x) = static_cast<float>(sum / offsets.size());
     }
   if (blur > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur);

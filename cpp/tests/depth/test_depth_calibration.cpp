@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <vector>
 
 #include "stereorig/camera/io.h"
 #include "stereorig/camera/rotation.h"
@@ -250,10 +251,22 @@ cv::Mat PlaneDepth(const CameraModel& ir, const Eigen::Vector2d& offset, const R
   cv::Mat depth(ir.height(), ir.width(), CV_16U, cv::Scalar(0));
   const Eigen::Vector3d n = ir_from_board.R.col(2);
   const double d = n.dot(ir_from_board.t);
-  for (int y = 0; y < depth.rows; ++y)
-    for (int x = 0; x < depth.cols; ++x) {
-      Eigen::Vector3d ray;
-      if (!cam.Unproject(Eigen::Vector2d(x, y), &ray)) continue;
+  // The rays of the last camera asked for, kept: a fit's views share one camera, and unprojecting every pixel
+  // again for each view was most of these tests' time (a minute and a half under the sanitizers).
+  static std::vector<CameraModel> cached_camera;
+  static std::vector<Eigen::Vector3d> cached_rays;
+  static std::vector<bool> cached_valid;
+  if (cached_camera.empty() || !(cached_camera[0] == cam)) {
+    cached_camera = {cam};
+    cached_rays.assign(static_cast<std::size_t>(depth.rows) * depth.cols, Eigen::Vector3d::Zero());
+    cached_valid.assign(cached_rays.size(), false);
+    for (int y = 0, k = 0; y < depth.rows; ++y)
+      for (int x = 0; x < depth.cols; ++x, ++k) cached_valid[k] = cam.Unproject(Eigen::Vector2d(x, y), &cached_rays[k]);
+  }
+  for (int y = 0, k = 0; y < depth.rows; ++y)
+    for (int x = 0; x < depth.cols; ++x, ++k) {
+      if (!cached_valid[k]) continue;
+      const Eigen::Vector3d& ray = cached_rays[k];
       const double z = d / n.dot(ray);
       const Eigen::Vector3d q = ir_from_board.R.transpose() * (z * ray - ir_from_board.t);
       if (!(z > 0) || std::abs(q.x()) > 0.6 || std::abs(q.y()) > 0.45) continue;  // a 1.2 x 0.9 m board

@@ -13,6 +13,7 @@
 
 #include "depth_test_cameras.h"
 #include "hwy_test_targets.h"
+#include "sanitizer_scale.h"
 #include "stereorig/camera/rotation.h"
 #include "stereorig/core/error.h"
 #include "stereorig/depth/registration.h"
@@ -329,7 +330,9 @@ TEST(Registration, ColorToDepthRowPipelineGivesTheBytesOfTwoPasses) {
     const DepthColorRegistration passes(rig.depth_cam, rig.color_cam, poses[k], two_passes);
     for (int channels : {1, 3, 4}) {
       for (bool u16 : {false, true}) {
-        for (int frame = 0; frame < 2; ++frame) {
+        // A second frame checks the state one frame leaves for the next; under the sanitizers for one pose.
+        const int frames = test_support::kSanitizerBuild && k > 0 ? 1 : 2;
+        for (int frame = 0; frame < frames; ++frame) {
           const DepthView dv =
               u16 ? DepthView::Uint16(mm.data(), rig.w, rig.h) : DepthView::Float32(rig.depth.data(), rig.w, rig.h);
           const ColorView cv{color.data(), rig.w, rig.h, channels, static_cast<std::size_t>(rig.w) * channels};

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <map>
 
+#include "sanitizer_scale.h"
 #include "speckle_scenes.h"
 #include "stereorig/depth/error_model.h"
 
@@ -16,6 +17,7 @@ namespace stereorig {
 namespace {
 
 using namespace speckle_test;
+using test_support::FullOrSanitized;
 
 struct Setup {
   SpeckleProjector projector;
@@ -60,7 +62,7 @@ TEST_P(DecodeAtDistance, RmsWithinModelAndDense) {
   const SpeckleMatcher m = GetParam();
   const double sigma_d = CalibratedSigmaD(m);
   std::printf("%s: calibrated sigma_d = %.4f px\n", m == SpeckleMatcher::kBlock ? "block" : "sgm", sigma_d);
-  for (double z : {1.0, 2.0, 3.0, 4.0}) {
+  for (double z : FullOrSanitized({1.0, 2.0, 3.0, 4.0}, {4.0})) {
     const SpeckleFrame f = Simulate(TiltedPlane(z), 7, 1000 + static_cast<int>(z));
     const cv::Mat depth = DecodeSpeckle(f.ir, Kinect(7).reference, Geometry(), Options(m));
     const DepthScore s = Score(depth, f, Geometry(), sigma_d);
@@ -98,7 +100,7 @@ TEST_P(DecodeAtDistance, BoxSceneWithinModelAndDense) {
 TEST_P(DecodeAtDistance, MeasuredSigmaMatchesDepthUncertainty) {
   const SpeckleMatcher m = GetParam();
   const double sigma_d = CalibratedSigmaD(m);
-  for (double z : {1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0}) {
+  for (double z : FullOrSanitized({1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0}, {1.0, 4.0})) {
     const SpeckleFrame f = Simulate(TiltedPlane(z, 15.0, -8.0), 11, 3000 + static_cast<int>(10 * z));
     const cv::Mat depth = DecodeSpeckle(f.ir, Kinect(11).reference, Geometry(), Options(m));
     double se = 0.0;
@@ -124,7 +126,7 @@ TEST_P(DecodeAtDistance, MeasuredSigmaMatchesDepthUncertainty) {
 // matching the raw intensities.
 TEST_P(DecodeAtDistance, DarkSurfacesAndFalloff) {
   const SpeckleMatcher m = GetParam();
-  for (double z : {1.5, 3.0}) {
+  for (double z : FullOrSanitized({1.5, 3.0}, {3.0})) {
     Scene scene;
     ScenePlane p = TiltedPlane(z).planes()[0];
     p.albedo = 0.35;
