@@ -5,7 +5,7 @@ project(stereorig VERSION 0.1.0 LANGUAGES CXX)
 # bindings/ builds the Python extension on top of it.
 option(STEREORIG_BUILD_PYTHON "Build the pybind11 extension module" ON)
 option(STEREORIG_BUILD_TESTS "Build the GoogleTest unit tests" OFF)
-option(STEREORIG_BUILD_BENCHMARKS "Build the C++ benchmark binaries (benchmarks/*.py run them)" ${STEREORIG_BUILD_TESTS})
+option(STEREORIG_BUILD_BENCHMARKS "Build the C++ benchmark binaries (benchmarks/*.py run them; make bench)" OFF)
 option(STEREORIG_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -33,6 +33,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(yaml-cpp REQUIRED)
 # Debian's Ceres config links the static libceres.a: it goes PRIVATE into the one core library only.
 find_package(Ceres 2.1 REQUIRED)
+include(cmake/SimdTargets.cmake)
 
 # ---- install layout: plain `cmake --install` (GNU dirs) or inside the wheel's package folder ---
 include(GNUInstallDirs)

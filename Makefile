@@ -11,10 +11,16 @@ export CCACHE_DIR ?= $(CURDIR)/build/ccache
 # (build/standalone) then reuses the wheel build's objects (build/wheel) instead of compiling the library again.
 export CCACHE_BASEDIR ?= $(CURDIR)
 
-.PHONY: deps venv lint format build test test-cpp test-python test-examples test-stubs test-asan test-hardware test-v4l2 test-ros demo bench clean
+.PHONY: deps deps-core venv venv-core lint format build build-core build-bench test test-cpp test-python \
+  test-examples test-stubs build-asan test-asan test-hardware test-v4l2 test-ros demo bench clean
 
+# Debian packages: `deps-core` is what the library and the demo need, `deps` adds what the test suites use
+# (GoogleTest, qemu for the V4L2 VM, ROS 1). scripts/install-deps.sh lists both sets.
 deps:
-	./scripts/install-deps.sh
+	./scripts/install-deps.sh all
+
+deps-core:
+	./scripts/install-deps.sh core
 
 # The venv carries the build tools too, so the wheel builds without isolation into a persistent,
 # incremental build dir ($(BUILD)): editing one .cpp rebuilds in seconds.
@@ -27,9 +33,22 @@ $(VENV)/.stamp: pyproject.toml
 
 venv: deps $(VENV)/.stamp
 
+venv-core: deps-core $(VENV)/.stamp
+
+# Every option is passed on every build, so switching between these targets reconfigures the one build dir
+# (objects are kept) instead of carrying an old choice in the CMake cache.
+PIP_BUILD = $(VPY) -m pip install -q --no-build-isolation --no-deps -C build-dir=$(BUILD)
+
+# The library, the bindings and the C++ unit tests (no benchmarks: `make bench` builds those).
 build: venv
-	$(VPY) -m pip install -q --no-build-isolation --no-deps \
-	  -C build-dir=$(BUILD) -C cmake.define.STEREORIG_BUILD_TESTS=ON .
+	$(PIP_BUILD) -C cmake.define.STEREORIG_BUILD_TESTS=ON -C cmake.define.STEREORIG_BUILD_BENCHMARKS=OFF .
+
+# The library and the bindings only: what `make demo` needs.
+build-core: venv-core
+	$(PIP_BUILD) -C cmake.define.STEREORIG_BUILD_TESTS=OFF -C cmake.define.STEREORIG_BUILD_BENCHMARKS=OFF .
+
+build-bench: venv
+	$(PIP_BUILD) -C cmake.define.STEREORIG_BUILD_TESTS=ON -C cmake.define.STEREORIG_BUILD_BENCHMARKS=ON .
 
 # Style first: a slip fails in seconds, before anything compiles. `make format` applies the same rules.
 CXX_SOURCES = $(shell find cpp bindings examples -name '*.cpp' -o -name '*.h')
@@ -78,19 +97,23 @@ test-stubs: build
 
 # AddressSanitizer + UBSan on the C++ unit tests (separate build dir). -O1 -g1 (line tables only): reports keep
 # file:line, and the build takes about half the time of -O2 -g (measured on calibrate.cpp: 175 s vs 312 s).
-test-asan: deps venv
+# The SIMD kernels are compiled for the Highway targets this CPU runs plus the portable one
+# (STEREORIG_SIMD_TARGETS=native; the wheel keeps every target).
+build-asan: deps venv
 	$(VENV)/bin/cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DSTEREORIG_SIMD_TARGETS=native \
 	  -DSTEREORIG_SANITIZE=ON -DSTEREORIG_BUILD_PYTHON=OFF -DSTEREORIG_BUILD_TESTS=ON -DSTEREORIG_BUILD_BENCHMARKS=OFF \
 	  -DCMAKE_MAKE_PROGRAM=$(CURDIR)/$(VENV)/bin/ninja
 	$(VENV)/bin/cmake --build build/asan -j $(JOBS)
+
+test-asan: build-asan
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  $(VENV)/bin/ctest --test-dir build/asan --output-on-failure -j $(JOBS)
 
-demo: build
+demo: build-core
 	$(VPY) -m stereorig.demo --out out/demo
 
-bench: build
+bench: build-bench
 	@for b in benchmarks/[!_]*.py; do echo "== $$b"; $(VPY) $$b || exit 1; done
 
 clean:

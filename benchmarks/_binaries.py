@@ -19,7 +19,7 @@ def find_binary(name: str) -> Path:
         reverse=True,
     )
     if not others:
-        sys.exit(f"{name} not found: run `make build` first")
+        sys.exit(f"{name} not found: run `make build-bench` (or `make bench`) first")
     return others[0]
 
 

@@ -5,7 +5,7 @@
 #include <limits>
 #include <map>
 
-#include <Eigen/Dense>
+#include "core/eigen_decompositions.h"
 
 namespace stereorig::calib_internal {
 namespace {

@@ -6,6 +6,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 
+#include "core/eigen_decompositions.h"
 #include "stereorig/core/error.h"
 
 namespace stereorig {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 
+#include "core/eigen_decompositions.h"
 #include "stereo/geometry/geometry_internal.h"
 #include "stereorig/core/error.h"
 

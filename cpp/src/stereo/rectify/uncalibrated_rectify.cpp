@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/eigen_decompositions.h"
 #include "stereorig/core/error.h"
 #include "stereorig/stereo/rectify.h"
 
