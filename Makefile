@@ -28,7 +28,7 @@ $(VENV)/.stamp: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install -q --upgrade pip
 	$(VPY) -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja numpy \
-	  pytest hypothesis pyyaml mypy pybind11-stubgen matplotlib "ruff==0.17.8" "clang-format==23.1.5"
+	  pytest pytest-xdist hypothesis pyyaml mypy pybind11-stubgen matplotlib "ruff==0.17.8" "clang-format==23.1.5"
 	touch $@
 
 venv: deps $(VENV)/.stamp
@@ -69,8 +69,9 @@ test: lint build test-cpp test-python test-examples test-stubs test-asan test-v4
 test-cpp: build
 	$(VENV)/bin/ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
+# Two workers (pytest-xdist): the suite keeps about 1.4 of the 2 cores busy when run alone.
 test-python: build
-	cd tests && ../$(VPY) -m pytest -q
+	cd tests && ../$(VPY) -m pytest -q -n $(JOBS)
 
 # A C++ app built against the installed package (find_package(stereorig CONFIG)), then run.
 test-examples: build

@@ -1,11 +1,8 @@
 # The Python extension stereorig._core: one translation unit per C++ module, linked to the core library.
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)  # before pybind11 (known trap)
 find_package(pybind11 2.12 CONFIG REQUIRED)
-# pybind11_add_module turns on LTO in Release unless told otherwise. The bindings are glue around
-# libstereorig.so (which is not LTO-built), so LTO bought no measurable speed and cost a 13 s serial link.
-if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
-  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
-endif()
+# pybind11_add_module's LTO (Release) stays on: the 17 files instantiate the same pybind11 templates, and LTO
+# optimizes them once at link time. Without it the bindings took 230 s of CPU to compile instead of 150.
 
 pybind11_add_module(_core MODULE
   module.cpp

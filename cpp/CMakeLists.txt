@@ -28,6 +28,19 @@ add_subdirectory(src/calib)
 add_subdirectory(src/stereo)
 add_subdirectory(src/devices)
 add_subdirectory(src/depth)
+# Unity build: the library's sources compile in batches, so Eigen, OpenCV and the standard headers are parsed
+# (and common templates instantiated) once per batch instead of once per file: a fresh build is the bulk of a
+# fresh `make test`. Off (-DSTEREORIG_UNITY_BUILD=OFF) rebuilds only the edited file, for long edit loops. The
+# SIMD kernels re-include themselves per target (Highway's foreach_target) and a few files carry their own
+# compiler flags: those compile alone.
+option(STEREORIG_UNITY_BUILD "Compile the core library's sources in batches" ON)
+if(STEREORIG_UNITY_BUILD)
+  set_target_properties(stereorig PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  set_source_files_properties(
+    src/stereo/sgm/kernels.cpp src/stereo/block_kernels.cpp src/depth/registration_kernels.cpp
+    src/devices/yuv422_kernels.cpp src/depth/structured_light/local_contrast.cpp src/core/eigen_decompositions.cpp
+    PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
 target_include_directories(stereorig PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>"

@@ -10,11 +10,11 @@
 namespace stereorig::calib_internal {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoMeasurement = std::numeric_limits<double>::quiet_NaN();
 
 double Intensity(const cv::Mat& grey, const Eigen::Vector2d& p) {
   const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
-  if (x < 1 || y < 1 || x >= grey.cols - 1 || y >= grey.rows - 1) return kNaN;
+  if (x < 1 || y < 1 || x >= grey.cols - 1 || y >= grey.rows - 1) return kNoMeasurement;
   cv::Mat patch;
   grey(cv::Rect(x - 1, y - 1, 3, 3)).convertTo(patch, CV_64F);
   return cv::mean(patch)[0];
@@ -26,7 +26,7 @@ std::vector<double> LocalSquareSize(const std::vector<Eigen::Vector2d>& points, 
                                     int rows) {
   std::map<int, size_t> index;
   for (size_t k = 0; k < ids.size(); ++k) index[ids[k]] = k;
-  std::vector<double> size(points.size(), kNaN);
+  std::vector<double> size(points.size(), kNoMeasurement);
   for (size_t k = 0; k < points.size(); ++k) {
     const int r = ids[k] / cols, c = ids[k] % cols;
     double best = std::numeric_limits<double>::infinity();
@@ -78,7 +78,7 @@ double GridResidual(const std::vector<Eigen::Vector2d>& points, const std::vecto
     sum += coef.row(0).squaredNorm();
     ++count;
   }
-  return count ? std::sqrt(sum / count) : kNaN;
+  return count ? std::sqrt(sum / count) : kNoMeasurement;
 }
 
 std::vector<Eigen::Vector2d> CanonicalChessboardOrder(const std::vector<Eigen::Vector2d>& points, int cols, int rows,
@@ -127,9 +127,9 @@ std::vector<Eigen::Vector2d> CanonicalChessboardOrder(const std::vector<Eigen::V
           ++no;
         }
       }
-    if (ne == 0) return kNaN;
+    if (ne == 0) return kNoMeasurement;
     // A single inner square (2 x 2 corners): compare with its own mean neighbourhood is impossible; no == 0.
-    return no == 0 ? kNaN : even / ne - odd / no;
+    return no == 0 ? kNoMeasurement : even / ne - odd / no;
   };
   std::vector<Candidate> coloured;
   for (auto& cand : handed) {

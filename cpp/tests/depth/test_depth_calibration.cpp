@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "sanitizer_scale.h"
 #include "stereorig/camera/io.h"
 #include "stereorig/camera/rotation.h"
 #include "stereorig/core/error.h"
@@ -281,7 +282,9 @@ std::vector<PlaneView> PlaneViews(const Eigen::Vector2d& offset, Bias bias, unsi
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<PlaneView> views;
-  for (double z = 0.5; z <= 4.01; z += 0.35) {
+  // Under the sanitizers every other distance: the same span (0.5-4 m) and code paths, half the views.
+  const double step = test_support::kSanitizerBuild ? 0.7 : 0.35;
+  for (double z = 0.5; z <= 4.01; z += step) {
     PlaneView v;
     const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.3 * u(rng), Eigen::Vector3d::UnitX()) *
                                Eigen::AngleAxisd(0.3 * u(rng), Eigen::Vector3d::UnitY()))

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "sanitizer_scale.h"
 #include "speckle_scenes.h"
 #include "stereorig/core/error.h"
 
@@ -100,7 +101,11 @@ TEST(SpeckleSimulator, DotsMoveAlongRowsByTheModel) {
 
 TEST(SpeckleSimulator, DeterministicForASeedAndThreadCount) {
   const Scene scene = BoxScene();
-  SpeckleProjector proj(KinectIr(), kBaseline);
+  // Under the sanitizers a quarter-size IR camera (the same field of view): the same code, a quarter of the rays.
+  const CameraModel ir = test_support::kSanitizerBuild
+                             ? CameraModel(ModelId::kPinhole, 320, 240, {290.0, 290.0, 159.5, 119.5})
+                             : KinectIr();
+  SpeckleProjector proj(ir, kBaseline);
   SpeckleRenderOptions o;
   o.num_threads = 1;
   const SpeckleFrame a = SimulateSpeckle(scene, proj, Rigid3d(), o);
@@ -112,9 +117,9 @@ TEST(SpeckleSimulator, DeterministicForASeedAndThreadCount) {
   EXPECT_GT(cv::norm(a.ir, c.ir, cv::NORM_L1), 0.0);
   SpecklePatternOptions p;
   p.seed = 9;
-  SpeckleProjector other(KinectIr(), kBaseline, 0.4, p);
+  SpeckleProjector other(ir, kBaseline, 0.4, p);
   EXPECT_GT(cv::norm(proj.pattern(), other.pattern(), cv::NORM_L1), 0.0);
-  SpeckleProjector same(KinectIr(), kBaseline);
+  SpeckleProjector same(ir, kBaseline);
   EXPECT_EQ(cv::norm(proj.pattern(), same.pattern(), cv::NORM_INF), 0.0);
 }
 

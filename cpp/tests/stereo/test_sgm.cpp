@@ -10,6 +10,7 @@
 #include <cstring>
 #include <random>
 
+#include "sanitizer_scale.h"
 #include "sgm_reference.h"
 #include "stereo_eval.h"
 #include "stereorig/core/error.h"
@@ -138,7 +139,7 @@ TEST(StereoSGM, IdenticalForEveryThreadCountAndSimdLevel) {
     o.simd = "auto";
     const StereoResult ref = StereoSGM(o).Compute(left, right, kStereoConfidence | kStereoFixed16);
     for (const std::string& simd : StereoSimdTargets())
-      for (int threads : {1, 2, 3}) {
+      for (int threads : test_support::FullOrSanitized({1, 2, 3}, {3})) {
         o.simd = simd;
         o.num_threads = threads;
         SCOPED_TRACE(std::to_string(paths) + " paths, " + simd + ", " + std::to_string(threads) + " threads");

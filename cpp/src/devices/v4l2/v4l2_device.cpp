@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include "devices/options.h"
+#include "devices/v4l2/v4l2_errno.h"
 #include "devices/v4l2/v4l2_formats.h"
 #include "devices/v4l2/v4l2_inputs.h"
 #include "stereorig/camera/io.h"
@@ -20,8 +21,6 @@
 
 namespace stereorig::devices::v4l2 {
 namespace {
-
-std::string Errno(int err) { return std::string(std::strerror(err)) + " (errno " + std::to_string(err) + ")"; }
 
 bool IsDigits(const std::string& s) {
   return !s.empty() && s.size() < 6 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -89,7 +88,7 @@ V4l2Device::V4l2Device(const Uri& uri, const DeviceOptions& options)
   fd_ = ::open(path_.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) {
     const int err = errno;
-    std::string why = Errno(err);
+    std::string why = ErrnoText(err);
     if (err == ENOENT) why = "no such device node (V4L2 nodes present: " + NodeList() + ")";
     if (err == EACCES) why += "; add the user to group 'video'";
     if (err == EBUSY) why += "; another program has the camera open";
@@ -122,7 +121,7 @@ V4l2Device::V4l2Device(const Uri& uri, const DeviceOptions& options)
     if (base_request_.width || base_request_.height || base_request_.fps > 0 || format_option_)
       info_.streams[0].default_mode = Choose(ModeRequest{}).mode;
     wake_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
-    if (wake_fd_ < 0) throw DeviceError(uri_ + ": eventfd failed: " + Errno(errno));
+    if (wake_fd_ < 0) throw DeviceError(uri_ + ": eventfd failed: " + ErrnoText(errno));
   } catch (...) {
     CloseLocked();
     throw;
@@ -190,14 +189,14 @@ void V4l2Device::Start(const StartOptions& options) {
     ReleaseBuffers();
     assembler_.Stop();
     if (err == ENOSPC)
-      throw DeviceError(uri_ + ": VIDIOC_STREAMON failed: " + Errno(err) +
+      throw DeviceError(uri_ + ": VIDIOC_STREAMON failed: " + ErrnoText(err) +
                         ": the USB bus cannot reserve the "
                         "bandwidth for " +
                         ToString(active_mode_) +
                         " (two cameras on one USB controller?). Use "
                         "format=MJPG, a lower resolution or a lower frame rate, or connect the cameras to "
                         "different USB controllers");
-    throw DeviceError(uri_ + ": VIDIOC_STREAMON failed: " + Errno(err));
+    throw DeviceError(uri_ + ": VIDIOC_STREAMON failed: " + ErrnoText(err));
   }
   uint64_t drain;
   while (::read(wake_fd_, &drain, sizeof drain) > 0) {
@@ -215,7 +214,7 @@ void V4l2Device::Configure(const NativeMode& native) {
   fmt.fmt.pix.field = V4L2_FIELD_NONE;
   if (Xioctl(fd_, VIDIOC_S_FMT, &fmt) != 0) {
     const int err = errno;
-    throw DeviceError(uri_ + ": VIDIOC_S_FMT " + ToString(native.mode) + " failed: " + Errno(err) +
+    throw DeviceError(uri_ + ": VIDIOC_S_FMT " + ToString(native.mode) + " failed: " + ErrnoText(err) +
                       (err == EBUSY ? "; another program is streaming from this camera" : ""));
   }
   const v4l2_pix_format& pix = fmt.fmt.pix;
@@ -235,7 +234,7 @@ void V4l2Device::Configure(const NativeMode& native) {
       parm.parm.capture.timeperframe.numerator = native.interval_num;
       parm.parm.capture.timeperframe.denominator = native.interval_den;
       if (Xioctl(fd_, VIDIOC_S_PARM, &parm) != 0)
-        throw DeviceError(uri_ + ": VIDIOC_S_PARM " + ToString(native.mode) + " failed: " + Errno(errno));
+        throw DeviceError(uri_ + ": VIDIOC_S_PARM " + ToString(native.mode) + " failed: " + ErrnoText(errno));
     }
     const v4l2_fract& tpf = parm.parm.capture.timeperframe;
     if (tpf.numerator && tpf.denominator) applied.fps = static_cast<double>(tpf.denominator) / tpf.numerator;
@@ -265,7 +264,7 @@ void V4l2Device::AllocateBuffers() {
   req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   req.memory = V4L2_MEMORY_MMAP;
   if (Xioctl(fd_, VIDIOC_REQBUFS, &req) != 0)
-    throw DeviceError(uri_ + ": VIDIOC_REQBUFS (mmap) failed: " + Errno(errno) +
+    throw DeviceError(uri_ + ": VIDIOC_REQBUFS (mmap) failed: " + ErrnoText(errno) +
                       (errno == EBUSY ? "; another program is streaming from this camera" : ""));
   if (req.count < 2) {
     ReleaseBuffers();
@@ -283,19 +282,19 @@ void V4l2Device::AllocateBuffers() {
     if (Xioctl(fd_, VIDIOC_QUERYBUF, &b) != 0) {
       const int err = errno;
       ReleaseBuffers();
-      throw DeviceError(uri_ + ": VIDIOC_QUERYBUF failed: " + Errno(err));
+      throw DeviceError(uri_ + ": VIDIOC_QUERYBUF failed: " + ErrnoText(err));
     }
     void* p = mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
     if (p == MAP_FAILED) {
       const int err = errno;
       ReleaseBuffers();
-      throw DeviceError(uri_ + ": mmap of a capture buffer failed: " + Errno(err));
+      throw DeviceError(uri_ + ": mmap of a capture buffer failed: " + ErrnoText(err));
     }
     buffers_[i] = {p, b.length};
     if (Xioctl(fd_, VIDIOC_QBUF, &b) != 0) {
       const int err = errno;
       ReleaseBuffers();
-      throw DeviceError(uri_ + ": VIDIOC_QBUF failed: " + Errno(err));
+      throw DeviceError(uri_ + ": VIDIOC_QBUF failed: " + ErrnoText(err));
     }
   }
 }
@@ -322,7 +321,7 @@ void V4l2Device::CaptureLoop() {
     const int r = poll(fds, 2, -1);
     if (r < 0) {
       if (errno == EINTR) continue;
-      assembler_.Fail("device lost: poll failed: " + Errno(errno));
+      assembler_.Fail("device lost: poll failed: " + ErrnoText(errno));
       return;
     }
     if (fds[1].revents) return;  // Stop
@@ -338,7 +337,7 @@ void V4l2Device::CaptureLoop() {
       if (Xioctl(fd_, VIDIOC_DQBUF, &b) != 0) {
         const int err = errno;
         if (err == EAGAIN) break;
-        assembler_.Fail("device lost: VIDIOC_DQBUF failed: " + Errno(err) +
+        assembler_.Fail("device lost: VIDIOC_DQBUF failed: " + ErrnoText(err) +
                         (err == ENODEV || err == EIO ? " (unplugged?)" : ""));
         return;
       }
@@ -368,7 +367,7 @@ void V4l2Device::CaptureLoop() {
       }
       if (b.index < buffers_.size() && Xioctl(fd_, VIDIOC_QBUF, &b) != 0) {
         const int err = errno;
-        assembler_.Fail("device lost: VIDIOC_QBUF failed: " + Errno(err) + " (unplugged?)");
+        assembler_.Fail("device lost: VIDIOC_QBUF failed: " + ErrnoText(err) + " (unplugged?)");
         return;
       }
       if (!ok) {

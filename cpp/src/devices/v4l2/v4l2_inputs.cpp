@@ -8,12 +8,11 @@
 #include <utility>
 
 #include "devices/v4l2/v4l2_enumerate.h"
+#include "devices/v4l2/v4l2_errno.h"
 #include "stereorig/core/error.h"
 
 namespace stereorig::devices::v4l2 {
 namespace {
-
-std::string Errno(int err) { return std::string(std::strerror(err)) + " (errno " + std::to_string(err) + ")"; }
 
 // The names users know from capture-card tools (v4l2-ctl --set-standard), and their standard sets.
 const std::pair<const char*, v4l2_std_id> kStandards[] = {
@@ -34,7 +33,7 @@ std::string InputList(int fd) {
 void SelectInput(int fd, int index, const std::string& uri) {
   int value = index;
   if (Xioctl(fd, VIDIOC_S_INPUT, &value) != 0)
-    throw DeviceError(uri + ": cannot select input " + std::to_string(index) + " (VIDIOC_S_INPUT: " + Errno(errno) +
+    throw DeviceError(uri + ": cannot select input " + std::to_string(index) + " (VIDIOC_S_INPUT: " + ErrnoText(errno) +
                       "); the node's inputs are " + InputList(fd));
 }
 
@@ -51,7 +50,7 @@ void SelectStandard(int fd, const std::string& name, const std::string& uri) {
   v4l2_std_id id = found->second;
   if (Xioctl(fd, VIDIOC_S_STD, &id) != 0) {
     const int err = errno;
-    throw DeviceError(uri + ": cannot select the " + found->first + " standard (VIDIOC_S_STD: " + Errno(err) + ")" +
+    throw DeviceError(uri + ": cannot select the " + found->first + " standard (VIDIOC_S_STD: " + ErrnoText(err) + ")" +
                       (err == ENODATA || err == ENOTTY ? ": this input has no analogue standards (a webcam or a "
                                                          "digital input); leave the standard option out"
                                                        : ""));

@@ -11,12 +11,6 @@
 namespace stereorig {
 namespace {
 
-Eigen::Matrix3d Cross(const Eigen::Vector3d& t) {
-  Eigen::Matrix3d m;
-  m << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-  return m;
-}
-
 void CheckIntrinsics(const Eigen::Matrix3d& K, const char* argument) {
   geometry::CheckFinite(K, argument);
   Require(std::abs(K.determinant()) > 0.0, argument, "an invertible camera matrix");
@@ -71,7 +65,7 @@ Eigen::Matrix3d EssentialFromFundamental(const Eigen::Matrix3d& F, const Eigen::
 Eigen::Matrix3d EssentialFromPose(const Rigid3d& right_from_left) {
   geometry::CheckFinite(right_from_left.R, "right_from_left.R");
   geometry::CheckFinite(right_from_left.t, "right_from_left.t");
-  return Cross(right_from_left.t) * right_from_left.R;
+  return geometry::CrossMatrix(right_from_left.t) * right_from_left.R;
 }
 
 Eigen::Matrix3d FundamentalFromEssential(const Eigen::Matrix3d& E, const Eigen::Matrix3d& K_left,

@@ -31,12 +31,6 @@ struct RankTwoModel {
   }
 };
 
-Eigen::Matrix3d Cross(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d m;
-  m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return m;
-}
-
 // Sum of squared Sampson distances (matches at an epipole contribute nothing).
 double Cost(const Eigen::Matrix3d& F, const Points2d& left, const Points2d& right) {
   double c = 0.0;
@@ -79,7 +73,7 @@ Eigen::Matrix3d RefineFundamental(const Eigen::Matrix3d& F, const Points2d& left
     Eigen::Matrix3d G[7];
     const Eigen::Matrix3d S = Eigen::Vector3d(1.0, model.s, 0.0).asDiagonal();
     for (int k = 0; k < 3; ++k) {
-      const Eigen::Matrix3d Ek = Cross(Eigen::Vector3d::Unit(k));
+      const Eigen::Matrix3d Ek = geometry::CrossMatrix(Eigen::Vector3d::Unit(k));
       G[k] = T2.transpose() * model.U * Ek * S * model.V.transpose() * T1;
       G[4 + k] = -(T2.transpose() * model.U * S * Ek * model.V.transpose() * T1);
     }

@@ -12,6 +12,13 @@
 namespace stereorig {
 namespace geometry {
 
+// [t]x, the matrix with [t]x v = t x v.
+inline Eigen::Matrix3d CrossMatrix(const Eigen::Vector3d& t) {
+  Eigen::Matrix3d m;
+  m << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  return m;
+}
+
 // Throws InvalidArgument for unequal sizes or non-finite coordinates, CalibrationError for fewer than
 // `min_matches`. `what` names the caller in the message.
 void CheckMatches(const Points2d& left, const Points2d& right, std::size_t min_matches, const char* what);
