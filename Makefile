@@ -54,9 +54,11 @@ build-bench: venv
 CXX_SOURCES = $(shell find cpp bindings examples -name '*.cpp' -o -name '*.h')
 PY_PATHS := python tests benchmarks scripts examples
 lint: venv
-	$(VENV)/bin/clang-format --dry-run -Werror $(CXX_SOURCES)
-	$(VENV)/bin/ruff check -q $(PY_PATHS)
-	$(VENV)/bin/ruff format -q --check $(PY_PATHS)
+	@echo "lint: clang-format --dry-run -Werror over cpp/ bindings/ examples/; ruff check + format --check over $(PY_PATHS)"
+	@$(VENV)/bin/clang-format --dry-run -Werror $(CXX_SOURCES)
+	@$(VENV)/bin/ruff check -q $(PY_PATHS)
+	@$(VENV)/bin/ruff format -q --check $(PY_PATHS)
+	@echo "lint: clean"
 
 format: venv
 	$(VENV)/bin/clang-format -i $(CXX_SOURCES)
