@@ -7,7 +7,8 @@ Clones this checkout's HEAD into DIR (default /tmp/stereorig-timing/stereorig, w
 else beside it), then runs the recipes `make TARGET` runs, in its order, one stage at a time: each stage is
 `make -o PREREQ... STAGE`, so a stage runs only its own recipe (make treats the earlier stages as done, as one
 `make TARGET` would). Prints each stage's wall time, the total, and the total without the apt step, as a
-Markdown table; exits non-zero at the first stage that fails (its log is in DIR/../logs/).
+Markdown table; exits non-zero at the first stage that fails. Stage logs go to a fresh folder under /var/tmp
+(printed), so nothing but the clone is in DIR's parent.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import argparse
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -54,8 +56,9 @@ def main() -> int:
     clone: Path = args.clone.resolve()
     if clone.exists():
         sys.exit(f"{clone} exists: give a new folder")
-    logs = clone.parent / "logs"
-    logs.mkdir(parents=True, exist_ok=True)
+    clone.parent.mkdir(parents=True, exist_ok=True)
+    logs = Path(tempfile.mkdtemp(prefix="stereorig-timing-logs-", dir="/var/tmp"))
+    print(f"stage logs: {logs}", file=sys.stderr)
     commit = subprocess.run(
         ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], check=True, capture_output=True, text=True
     ).stdout.strip()
