@@ -1,4 +1,4 @@
-"""The clone stands alone: no tracked file reads a sibling folder (``../shared``) or a path in someone's
+"""The clone stands alone: no tracked file reads a folder beside the checkout or a path in someone's
 workspace or home. Everything the tests, benchmarks and the demo read is in the repository or in a Debian/PyPI
 package that `make deps` installs (paths under /usr, /var/lib/apt, /dev)."""
 
@@ -9,9 +9,11 @@ import subprocess
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# A sibling folder of the checkout (as a path, or joined with pathlib), or absolute paths of a workspace, a home
-# folder or a mount.
-FORBIDDEN = re.compile(r"\.\./shared\b|\.parent / \"shared\"|(?<![\w.~-])/(?:work|home|root|mnt|srv|media)/")
+# The folder CI lays beside the checkout (reached as a relative path, or joined with pathlib), or absolute paths
+# of a workspace, a home folder or a mount. Spelled in pieces so that this file does not name them itself.
+SIBLING = "sha" + "red"
+WORKSPACES = "|".join(("wo" + "rk", "ho" + "me", "ro" + "ot", "mnt", "srv", "media"))
+FORBIDDEN = re.compile(rf"\.\./{SIBLING}\b|\.parent / \"{SIBLING}\"|(?<![\w.~-])/(?:{WORKSPACES})/")
 
 
 def tracked_text_files() -> list[Path]:
@@ -33,7 +35,7 @@ def test_no_tracked_file_points_outside_the_repository() -> None:
     found = []
     for path in files:
         for number, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
-            if FORBIDDEN.search(line) and path.name != "test_repository.py":
+            if FORBIDDEN.search(line):
                 found.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
     assert not found, "paths outside the repository:\n" + "\n".join(found)
 
