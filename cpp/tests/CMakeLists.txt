@@ -2,10 +2,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# What every test compiles with. Under the sanitizers the library is built with ASan + UBSan and so are the
-# tests' own files, except UBSan's checks of the test code itself: those nearly doubled the test files' compile time
-# (the library's code, headers included, is checked where the library compiles it).
-function(stereorig_test_settings name)
+# Under the sanitizers the library is built with ASan + UBSan and so are the tests' own files, except UBSan's
+# checks of the test code itself: those nearly doubled the test files' compile time (the library's code, headers
+# included, is checked where the library compiles it).
+function(stereorig_add_test name)
+  add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE stereorig GTest::gtest_main opencv_calib3d opencv_imgcodecs opencv_imgproc)
   target_compile_definitions(${name} PRIVATE STEREORIG_OPENCV_DATA="/usr/share/doc/opencv-doc/examples/data")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/tests)  # sanitizer_scale.h
@@ -13,11 +14,6 @@ function(stereorig_test_settings name)
     target_compile_definitions(${name} PRIVATE STEREORIG_SANITIZER_BUILD)
     target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
   endif()
-endfunction()
-
-function(stereorig_add_test name)
-  add_executable(${name} ${name}.cpp)
-  stereorig_test_settings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
