@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -254,11 +255,11 @@ cv::Mat PlaneDepth(const CameraModel& ir, const Eigen::Vector2d& offset, const R
   const double d = n.dot(ir_from_board.t);
   // The rays of the last camera asked for, kept: a fit's views share one camera, and unprojecting every pixel
   // again for each view was most of these tests' time (a minute and a half under the sanitizers).
-  static std::vector<CameraModel> cached_camera;
+  static std::optional<CameraModel> cached_camera;
   static std::vector<Eigen::Vector3d> cached_rays;
   static std::vector<bool> cached_valid;
-  if (cached_camera.empty() || !(cached_camera[0] == cam)) {
-    cached_camera = {cam};
+  if (!cached_camera || !(*cached_camera == cam)) {
+    cached_camera = cam;
     cached_rays.assign(static_cast<std::size_t>(depth.rows) * depth.cols, Eigen::Vector3d::Zero());
     cached_valid.assign(cached_rays.size(), false);
     for (int y = 0, k = 0; y < depth.rows; ++y)
