@@ -22,8 +22,14 @@ if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+# AddressSanitizer for memory errors, UBSan for the undefined behaviour ASan cannot see (signed overflow, shifts,
+# division by zero, bounds of fixed-size arrays, pointer overflow, bool/enum values, missing returns, vptr).
+# UBSan's null and alignment checks are left out: GCC instruments every pointer access with one combined check
+# for the two, which made the library's sanitizer build 40 % slower (unity batch 4: 104 s with them, 74 s without,
+# 67 s with ASan alone); a null dereference is still reported, by ASan, as a SEGV with its stack.
 if(STEREORIG_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -12,7 +12,8 @@ export CCACHE_DIR ?= $(CURDIR)/build/ccache
 export CCACHE_BASEDIR ?= $(CURDIR)
 
 .PHONY: deps deps-core venv venv-core lint format build build-core build-bench test test-cpp test-python \
-  test-examples test-stubs build-asan test-asan test-hardware test-v4l2 test-ros demo bench clean
+  test-examples test-stubs build-asan test-asan test-hardware test-v4l2 test-ros test-v4l2-and-ros \
+  run-v4l2 run-ros demo bench clean
 
 # Debian packages: `deps-core` is what the library and the demo need, `deps` adds what the test suites use
 # (GoogleTest, qemu for the V4L2 VM, ROS 1). scripts/install-deps.sh lists both sets.
@@ -65,7 +66,7 @@ format: venv
 	$(VENV)/bin/ruff check -q --fix $(PY_PATHS)
 	$(VENV)/bin/ruff format -q $(PY_PATHS)
 
-test: lint build test-cpp test-python test-examples test-stubs test-asan test-v4l2 test-ros
+test: lint build test-cpp test-python test-examples test-stubs test-asan test-v4l2-and-ros
 	@echo "make test: all suites passed"
 
 test-cpp: build
@@ -83,12 +84,25 @@ test-examples: build
 # read-only; runs tests/v4l2_vm_smoke.py and tests/test_v4l2.py inside with the installed package.
 # Kernel and initramfs are cached in build/v4l2-vm/. See scripts/v4l2_vm/README.md.
 test-v4l2: build
-	scripts/v4l2_vm/run --python $(VPY)
+	@$(MAKE) --no-print-directory run-v4l2
 
 # ROS 1 integration (stereorig.ros) against Debian 12's ROS: a private rosmaster on a free loopback port,
 # our undistort node next to Debian's image_proc. Debian's ROS Python (/usr/lib/python3/dist-packages) goes
 # after the venv's site-packages (tests/ros/conftest.py), so the venv's NumPy 2 wins over Debian's.
 test-ros: build
+	@$(MAKE) --no-print-directory run-ros
+
+# The VM keeps one core busy (qemu, one TCG thread) and the ROS suite a little more than one: side by side they
+# take the VM's time instead of the sum (measured: 77 s and 49 s alone). Each suite's output is printed whole
+# when it ends (--output-sync); either failing fails the target.
+test-v4l2-and-ros: build
+	@$(MAKE) --no-print-directory -j2 --output-sync=target run-v4l2 run-ros
+
+# The suites' recipes without the build prerequisite (the test-* targets above build first).
+run-v4l2:
+	scripts/v4l2_vm/run --python $(VPY)
+
+run-ros:
 	$(VPY) -m pytest -q tests/ros
 
 # Real cameras (Xtion / PrimeSense / Kinect v1) plugged into this machine; fails when none is present.

@@ -24,6 +24,11 @@ pybind11_add_module(_core MODULE
   depth_calibration.cpp
 )
 target_link_libraries(_core PRIVATE stereorig)
+# The 17 files in three batches: pybind11's headers and templates are compiled once per batch (measured: 113 s
+# of CPU for the files one by one, 42 s in batches; the LTO link takes the same time).
+if(STEREORIG_UNITY_BUILD)
+  set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+endif()
 target_compile_definitions(_core PRIVATE STEREORIG_VERSION_INFO="${PROJECT_VERSION}")
 if(SKBUILD)
   # The wheel holds lib/libstereorig.so beside the package.

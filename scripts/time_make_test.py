@@ -35,8 +35,7 @@ TEST_STAGES = [
     ("stubs + mypy", "test-stubs", ["build"]),
     ("ASan build", "build-asan", ["deps", "venv"]),
     ("ASan ctest", "test-asan", ["build-asan"]),
-    ("V4L2 VM", "test-v4l2", ["build"]),
-    ("ROS", "test-ros", ["build"]),
+    ("V4L2 VM + ROS (side by side)", "test-v4l2-and-ros", ["build"]),
 ]
 DEMO_STAGES = [
     ("apt (make deps-core)", "deps-core", []),

@@ -87,12 +87,18 @@ def launch(command: list[str], namespace: str, env: dict[str, str], log_path: Pa
         )
 
 
+# A node's clean shutdown (rospy closing its connections, the device's threads joined) takes under a second
+# (0.2-0.9 s measured, with the V4L2 VM beside the suite too), but once took over 5 s with the VM beside it
+# (not seen again in 17 runs): 20 s keeps a busy 2-core machine from failing the suite, a hang still shows as -9.
+SHUTDOWN_TIMEOUT = 20.0
+
+
 def stop(process: subprocess.Popen[bytes]) -> None:
     """SIGINT first (ROS nodes shut down cleanly on it), then SIGKILL to the whole process group."""
     if process.poll() is None:
         os.killpg(process.pid, 2)
         try:
-            process.wait(timeout=5)
+            process.wait(timeout=SHUTDOWN_TIMEOUT)
         except subprocess.TimeoutExpired:
             os.killpg(process.pid, 9)
             process.wait(timeout=5)

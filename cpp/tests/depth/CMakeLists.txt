@@ -1,9 +1,9 @@
 # Depth-layer tests (point clouds, registration, error model, structured light, depth-camera calibration).
-stereorig_add_test(test_depth_calibration)
-stereorig_add_test(test_structured_light)
-stereorig_add_test(test_structured_light_decode)
+stereorig_add_test(test_depth_calibration COST 10)
+stereorig_add_test(test_structured_light COST 10)
+stereorig_add_test(test_structured_light_decode COST 10)
 stereorig_add_test(test_point_cloud)
-stereorig_add_test(test_registration)
+stereorig_add_test(test_registration COST 10)
 stereorig_add_test(test_error_model)
 # The colour-to-depth SIMD kernels on every Highway target (hwy::SetSupportedTargetsForTest).
 stereorig_add_test(test_registration_kernels)

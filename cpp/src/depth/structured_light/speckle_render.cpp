@@ -114,6 +114,9 @@ SpeckleFrame Render(const Scene& scene_ir, const SpeckleProjector& projector, co
   frame.depth.create(h, w, CV_32FC1);
   frame.lit.create(h, w, CV_8UC1);
   const Renderer renderer(scene_ir, projector, o);
+  // For an odd s the middle sub-pixel's offset ((s - 1) / 2 + 0.5) / s - 0.5 is exactly 0: that sample is the
+  // centre ray, cast once.
+  const int middle = s % 2 == 1 ? (s - 1) / 2 : -1;
   speckle_detail::ParallelRows(h, o.num_threads, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       float* rad = radiance.ptr<float>(y);
@@ -125,13 +128,10 @@ SpeckleFrame Render(const Scene& scene_ir, const SpeckleProjector& projector, co
         lit[x] = centre.lit ? 255 : 0;
         double sum = 0.0;
         for (int j = 0; j < s; ++j)
-          for (int i = 0; i < s; ++i) {
-            if (s == 1) {
-              sum += centre.radiance;
-              continue;
-            }
-            sum += renderer.Cast(x + (i + 0.5) / s - 0.5, y + (j + 0.5) / s - 0.5).radiance;
-          }
+          for (int i = 0; i < s; ++i)
+            sum += i == middle && j == middle
+                       ? centre.radiance
+                       : renderer.Cast(x + (i + 0.5) / s - 0.5, y + (j + 0.5) / s - 0.5).radiance;
         rad[x] = static_cast<float>(sum / (s * s));
       }
     }
