@@ -185,10 +185,45 @@ def render_board(
     cols x rows inner corners, square in metres, margin in squares (>= 1). supersample: samples per pixel side.
     blur_sigma in pixels, noise_sigma in grey levels (drawn from numpy's Generator seeded by seed).
     """
+    radiance = board_radiance(
+        camera, R, t, cols, rows, square, margin=margin, supersample=supersample, blur_sigma=blur_sigma,
+        black=black, white=white, background=background, adaptive=adaptive,
+    )  # fmt: skip
+    return sensor_image(radiance, noise_sigma, seed)
+
+
+def sensor_image(radiance: FloatArray, noise_sigma: float, seed: Seed = 0) -> npt.NDArray[np.uint8]:
+    """What the sensor records of a noise-free image: Gaussian noise of noise_sigma grey levels, rounded to uint8."""
+    if noise_sigma < 0:
+        raise ValueError(f"noise_sigma: expected >= 0, got {noise_sigma}")
+    image = radiance
+    if noise_sigma > 0:
+        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        image = image + rng.normal(0.0, noise_sigma, size=image.shape)
+    return np.clip(np.rint(image), 0, 255).astype(np.uint8)
+
+
+def board_radiance(
+    camera: stereorig.CameraModel,
+    R: npt.ArrayLike,
+    t: npt.ArrayLike,
+    cols: int,
+    rows: int,
+    square: float,
+    *,
+    margin: float = 1.0,
+    supersample: int = 4,
+    blur_sigma: float = 0.0,
+    black: float = 25.0,
+    white: float = 230.0,
+    background: float = 128.0,
+    adaptive: bool = True,
+) -> FloatArray:
+    """render_board's image before noise and rounding (float64 grey levels): render once, add noise many times."""
     if supersample < 1:
         raise ValueError(f"supersample: expected >= 1 samples per pixel side, got {supersample}")
-    if blur_sigma < 0 or noise_sigma < 0:
-        raise ValueError(f"blur_sigma, noise_sigma: expected >= 0, got {blur_sigma}, {noise_sigma}")
+    if blur_sigma < 0:
+        raise ValueError(f"blur_sigma: expected >= 0, got {blur_sigma}")
     board = _Board(camera, R, t, cols, rows, square, margin, black, white, background)
     width, height = camera.size
     if not adaptive:
@@ -213,10 +248,7 @@ def render_board(
 
     if blur_sigma > 0:
         image = _gaussian_blur(image, blur_sigma)
-    if noise_sigma > 0:
-        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-        image = image + rng.normal(0.0, noise_sigma, size=image.shape)
-    return np.clip(np.rint(image), 0, 255).astype(np.uint8)
+    return image
 
 
 def object_points(cols: int, rows: int, square: float) -> FloatArray:

@@ -12,7 +12,7 @@ from typing import List, Tuple
 
 import numpy as np
 import pytest
-from render_board import random_views, render_board, true_corners
+from render_board import board_radiance, random_views, render_board, sensor_image, true_corners
 
 import stereorig
 
@@ -102,11 +102,15 @@ def test_ground_truth_rendered_boards(seed: int) -> None:
 
 
 def test_reported_sigma_is_honest_over_20_seeds() -> None:
+    # Twelve views rendered once; each seed is a new draw of the sensor noise on them (the frequentist question:
+    # over repeated noise, is the error within the reported sigma as often as a Gaussian says?).
     truth = plumb_bob_camera()
+    views = random_views(truth, 12, 100, cols=9, rows=6, square=0.025)
+    clean = [board_radiance(truth, R, t, 9, 6, 0.025, blur_sigma=0.8, supersample=4) for R, t in views]
     within = 0
     z = []
     for seed in range(20):
-        images = rendered_set(truth, 12, 100 + seed, 9, 6, 0.025, noise=4.0, blur=0.8, supersample=4)
+        images = [sensor_image(radiance, 4.0, 1000 * (100 + seed) + i) for i, radiance in enumerate(clean)]
         result = stereorig.calibrate(images, stereorig.Chessboard(9, 6, 0.025))
         z.append((result.camera.params[0] - truth.params[0]) / result.std["fx"])
         within += abs(z[-1]) <= 2
