@@ -13,7 +13,7 @@ export CCACHE_BASEDIR ?= $(CURDIR)
 
 .PHONY: deps deps-core venv venv-core lint format build build-core build-bench test test-cpp test-python \
   test-examples test-stubs build-asan test-asan test-hardware test-v4l2 test-ros test-v4l2-and-ros \
-  run-v4l2 run-ros demo bench clean
+  run-v4l2 run-ros fuzz demo bench clean
 
 # Debian packages: `deps-core` is what the library and the demo need, `deps` adds what the test suites use
 # (GoogleTest, qemu for the V4L2 VM, ROS 1). scripts/install-deps.sh lists both sets.
@@ -111,6 +111,11 @@ test-hardware: build
 
 test-stubs: build
 	$(VPY) scripts/check_stubs.py
+
+# The parsers of outside files under a long hypothesis run (make test runs 150 cases per parser of the same
+# tests/fuzz/; this draws new random ones each time).
+fuzz: build
+	cd tests && STEREORIG_FUZZ_EXAMPLES=20000 STEREORIG_FUZZ_RANDOM=1 ../$(VPY) -m pytest -q -n $(JOBS) fuzz
 
 # AddressSanitizer + UBSan on the C++ unit tests (separate build dir). -O1 -g1 (line tables only): reports keep
 # file:line, and the build takes about half the time of -O2 -g (measured on calibrate.cpp: 175 s vs 312 s).

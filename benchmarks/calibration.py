@@ -68,7 +68,45 @@ def main() -> int:
             f"{(f'{diff:.2e}' if diff == diff else 'n/a'):>14}"
         )
     print("(OpenCV's dense Levenberg-Marquardt is cubic in the views: 500 views would take minutes, so it is skipped.)")
+    print()
+    detect_12mp(stereorig)
     return 0
+
+
+def detect_12mp(stereorig) -> None:  # type: ignore[no-untyped-def]
+    """stereorig.detect on 4000 x 3000 images: opencv-doc's left01.jpg scaled up (a board) and the Aloe view
+    scaled up (no board); the reduced-resolution search is compared with a full-resolution one
+    (max_search_side=4000, what detect did before)."""
+    import numpy as np
+
+    def upscale(path: str) -> "np.ndarray":
+        img = stereorig.imread(path, "gray").astype(np.float32)
+        ys = np.clip(((np.arange(3000) + 0.5) * img.shape[0] / 3000 - 0.5).round().astype(int), 0, img.shape[0] - 1)
+        xs = np.clip(((np.arange(4000) + 0.5) * img.shape[1] / 4000 - 0.5).round().astype(int), 0, img.shape[1] - 1)
+        return np.ascontiguousarray(img[ys][:, xs].astype(np.uint8))
+
+    board = stereorig.Chessboard(9, 6, 0.025)
+    images = {
+        "board (left01 x6.25)": upscale(os.path.join(DATA, "left01.jpg")),
+        "no board (aloeL x3)": upscale(os.path.join(DATA, "aloeL.jpg")),
+    }
+    print("Detection on 12-megapixel images (4000 x 3000; median of 3 runs, ms)")
+    print(f"{'image':<22} {'reduced 1/4 (default)':>22} {'full resolution':>16} {'speed-up':>9} {'found':>6}")
+    for name, image in images.items():
+        times = {}
+        for side in (None, 4000):
+            runs = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                d = (
+                    stereorig.detect(image, board)
+                    if side is None
+                    else stereorig.detect(image, board, max_search_side=side)
+                )
+                runs.append((time.perf_counter() - t0) * 1e3)
+            times[side] = (sorted(runs)[1], d.found)
+        (fast, found), (slow, _) = times[None], times[4000]
+        print(f"{name:<22} {fast:>22.0f} {slow:>16.0f} {slow / fast:>8.1f}x {str(found):>6}")
 
 
 if __name__ == "__main__":

@@ -7,6 +7,8 @@ find_package(pybind11 2.12 CONFIG REQUIRED)
 pybind11_add_module(_core MODULE
   module.cpp
   errors.cpp
+  core_files.cpp
+  new_guard.cpp
   arrays.cpp
   camera.cpp
   io.cpp
@@ -24,7 +26,7 @@ pybind11_add_module(_core MODULE
   depth_calibration.cpp
 )
 target_link_libraries(_core PRIVATE stereorig)
-# The 17 files in three batches: pybind11's headers and templates are compiled once per batch (measured: 113 s
+# The files in batches of six: pybind11's headers and templates are compiled once per batch (measured: 113 s
 # of CPU for the files one by one, 42 s in batches; the LTO link takes the same time).
 if(STEREORIG_UNITY_BUILD)
   set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)

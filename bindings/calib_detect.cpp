@@ -82,14 +82,16 @@ void init_calib_detect(py::module_& m) {
 
   m.def(
       "detect",
-      [options](py::handle image, const Target& target, bool refine, double window_fraction) {
+      [options](py::handle image, const Target& target, bool refine, double window_fraction, int max_search_side) {
         py::object keep;
         const cv::Mat mat = AsImage(image, "image", &keep);
-        const DetectOptions o = options(refine, window_fraction);
+        DetectOptions o = options(refine, window_fraction);
+        o.max_search_side = max_search_side;
         py::gil_scoped_release release;
         return Detect(mat, target, o);
       },
-      py::arg("image"), py::arg("target"), py::arg("refine") = true, py::arg("window_fraction") = 0.7);
+      py::arg("image"), py::arg("target"), py::arg("refine") = true, py::arg("window_fraction") = 0.7,
+      py::arg("max_search_side") = DetectOptions{}.max_search_side);
 
   m.def(
       "detect_many",

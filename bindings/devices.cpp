@@ -10,6 +10,7 @@
 #include "stereorig/core/error.h"
 #include "stereorig/devices/device.h"
 #include "stereorig/devices/recording.h"
+#include "stereorig/devices/recording_index.h"
 
 namespace py = pybind11;
 
@@ -114,6 +115,30 @@ std::map<std::string, StreamInfo> StreamsByName(const DeviceInfo& d) {
   return out;
 }
 
+// Python numbers (numpy's too) as seconds or counts; anything else, or out of range, is a TypeError or
+// ValueError naming the argument (pybind11 would list every overload instead).
+double Seconds(py::handle value, const char* name) {
+  if (PyBool_Check(value.ptr()) ||
+      !(PyFloat_Check(value.ptr()) || PyIndex_Check(value.ptr()) || py::hasattr(value, "__float__")) ||
+      py::isinstance<py::str>(value))
+    throw py::type_error(std::string(name) + ": expected a number of seconds, got " +
+                         std::string(py::str(py::type::of(value).attr("__name__"))));
+  return py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>();
+}
+
+long long Count(py::handle value, const char* name, long long lo, long long hi) {
+  if (PyBool_Check(value.ptr()) || !PyIndex_Check(value.ptr()))
+    throw py::type_error(std::string(name) + ": expected an integer, got " +
+                         std::string(py::str(py::type::of(value).attr("__name__"))));
+  const py::int_ number = py::reinterpret_steal<py::int_>(PyNumber_Index(value.ptr()));
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(number.ptr(), &overflow);
+  if (overflow != 0 || v < lo || v > hi)
+    throw py::value_error(std::string(name) + ": expected " + std::to_string(lo) + " to " + std::to_string(hi) +
+                          ", got " + std::string(py::str(number)));
+  return v;
+}
+
 std::optional<FrameSet> ReadWithoutGil(const std::shared_ptr<Device>& device, double timeout) {
   py::gil_scoped_release release;
   return device->Read(timeout);
@@ -159,6 +184,8 @@ void init_devices(py::module_& m) {
       .def_readonly("name", &DeviceInfo::name)
       .def_readonly("vendor", &DeviceInfo::vendor)
       .def_readonly("serial", &DeviceInfo::serial)
+      .def_readonly("warnings", &DeviceInfo::warnings,
+                    "What opening found and worked around (a recording cut short, ...); stereorig.open warns.")
       .def_property_readonly("streams", &StreamsByName,
                              "{'depth': StreamInfo, 'color': ..., 'ir': ...} for the streams the device has.")
       .def("__repr__", [](const DeviceInfo& d) { return "DeviceInfo('" + d.uri + "', '" + d.name + "')"; });
@@ -286,11 +313,10 @@ void init_devices(py::module_& m) {
       .def(
           "start",
           [](Device& d, py::object streams, py::object modes, bool registration, bool sync, bool mirror, bool latest,
-             std::size_t queue_size) {
+             py::handle queue_size) {
             StartOptions o;
             o.registration = registration, o.sync = sync, o.mirror = mirror, o.latest = latest;
-            if (queue_size < 1) throw py::value_error("queue_size: expected at least 1");
-            o.queue_size = queue_size;
+            o.queue_size = static_cast<std::size_t>(Count(queue_size, "queue_size", 1, 100000));
             py::dict mode_dict;
             if (!modes.is_none()) {
               if (!py::isinstance<py::dict>(modes)) throw py::type_error("modes: expected a dict {stream: mode}");
@@ -332,8 +358,8 @@ void init_devices(py::module_& m) {
                              })
       .def(
           "read",
-          [](const std::shared_ptr<Device>& d, double timeout) -> py::object {
-            std::optional<FrameSet> set = ReadWithoutGil(d, timeout);
+          [](const std::shared_ptr<Device>& d, py::handle timeout) -> py::object {
+            std::optional<FrameSet> set = ReadWithoutGil(d, Seconds(timeout, "timeout"));
             if (!set) return py::none();
             return py::cast(std::move(*set));
           },
@@ -439,6 +465,28 @@ void init_devices(py::module_& m) {
             r.Close();
           },
           py::arg("exc_type"), py::arg("exc"), py::arg("traceback"));
+
+  m.def(
+      "read_recording_index",
+      [](const std::string& directory) {
+        RecordingIndex index;
+        {
+          py::gil_scoped_release release;
+          index = ReadRecordingIndex(directory);
+        }
+        py::list rows;
+        for (const RecordedSet& set : index.sets)
+          for (const RecordedFrame& f : set.frames) {
+            const std::string stream =
+                std::string(StreamName(f.stream)) + (f.sensor ? "_" + std::to_string(f.sensor) : "");
+            rows.append(py::make_tuple(set.number, stream, f.index, f.timestamp, f.host_time, f.file));
+          }
+        return py::make_tuple(rows, index.warning);
+      },
+      py::arg("directory"),
+      "A recording's frames.csv, checked as playback checks it: ([(set, stream, index, timestamp, host_time, "
+      "file)], warning). file is directory joined with the recorded path; warning is non-empty when a cut last line "
+      "was dropped.");
 }
 
 }  // namespace stereorig::py_bindings

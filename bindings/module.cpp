@@ -8,6 +8,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "stereorig C++ core";
   m.attr("__version__") = STEREORIG_VERSION;
   b::init_errors(m);
+  b::init_core_files(m);
   b::init_camera(m);
   b::init_io(m);
   b::init_image(m);
@@ -22,4 +23,5 @@ PYBIND11_MODULE(_core, m) {
   b::init_depth(m);
   b::init_depth_structured_light(m);
   b::init_depth_calibration(m);
+  b::guard_new_without_init(m);
 }

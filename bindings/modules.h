@@ -3,6 +3,9 @@
 #include <pybind11/pybind11.h>
 
 namespace stereorig::py_bindings {
+void init_core_files(pybind11::module_& m);
+// Last: refuses `Cls.__new__(Cls)` on every class registered before it (bindings/new_guard.cpp).
+void guard_new_without_init(pybind11::module_& m);
 void init_camera(pybind11::module_& m);
 void init_io(pybind11::module_& m);
 void init_image(pybind11::module_& m);

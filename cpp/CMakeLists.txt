@@ -3,6 +3,7 @@ configure_file(include/stereorig/version.h.in "${CMAKE_CURRENT_BINARY_DIR}/inclu
 
 add_library(stereorig SHARED
   src/core/error.cpp
+  src/core/atomic_file.cpp
   src/core/eigen_decompositions.cpp
   src/camera/models.cpp
   src/camera/camera_model.cpp

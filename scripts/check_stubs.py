@@ -57,7 +57,28 @@ def fix_up(text: str) -> str:
     out = out.replace(
         "__hash__: typing.ClassVar[None] = None", "__hash__: typing.ClassVar[None]  # type: ignore[assignment]"
     )
-    return out.replace("arg0: tuple)", "arg0: tuple[typing.Any, ...])")
+    out = out.replace("arg0: tuple)", "arg0: tuple[typing.Any, ...])")
+    out = out.replace(
+        "def read_recording_index(directory: str) -> tuple[list, str]:",
+        "def read_recording_index(directory: str) -> tuple[list[tuple[int, str, int, float, float, str]], str]:",
+    )
+    # bindings/new_guard.cpp's refusing __new__ and the __init_subclass__ that restores allocation for Python
+    # subclasses are not API: left out, as for any class whose __new__ is not meant to be called.
+    for block in (GUARD_NEW, GUARD_INIT_SUBCLASS):
+        out = out.replace(block, "")
+    return out
+
+
+GUARD_NEW = """    @staticmethod
+    def __new__(*args, **kwargs):
+        \"\"\"
+        Refused: call the class instead.
+        \"\"\"
+"""
+GUARD_INIT_SUBCLASS = """    @staticmethod
+    def __init_subclass__(arg0: typing.Any, **kwargs) -> None:
+        ...
+"""
 
 
 def main() -> int:

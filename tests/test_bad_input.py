@@ -47,12 +47,12 @@ CASES: list[tuple[str, Callable[[], Any], type, str]] = [
         "-1",
     ),
     ("folder as file", lambda: stereorig.load_camera("/tmp"), stereorig.FormatError, "directory"),
-    ("endless file", lambda: stereorig.load_camera("/dev/zero"), stereorig.FormatError, "16 MiB"),
+    ("endless file", lambda: stereorig.load_camera("/dev/zero"), stereorig.FormatError, "not a regular file"),
     ("image as calibration", lambda: stereorig.load_camera(DATA / "left01.jpg"), stereorig.FormatError, "left01.jpg"),
     (
         "write into missing folder",
         lambda: stereorig.save_camera(CAM, "/nonexistent/x.yaml"),
-        stereorig.FormatError,
+        stereorig.DeviceError,
         "x.yaml",
     ),
     ("calibration as image", lambda: stereorig.imread(DATA / "left_intrinsics.yml"), stereorig.FormatError, "image"),
@@ -88,7 +88,7 @@ CASES: list[tuple[str, Callable[[], Any], type, str]] = [
     ),
     (
         "bad pickle state",
-        lambda: stereorig.CameraModel.__new__(stereorig.CameraModel).__setstate__((1, 2)),
+        lambda: stereorig._core._reconstruct(stereorig.CameraModel, (1, 2)),
         ValueError,
         "pickle",
     ),

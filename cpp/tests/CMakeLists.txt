@@ -30,6 +30,7 @@ stereorig_add_test(test_models)
 stereorig_add_test(test_rotation)
 stereorig_add_test(test_undistort)
 stereorig_add_test(test_io)
+stereorig_add_test(test_atomic_file)
 
 # Later layers keep their tests in their own folder (cpp/tests/<layer>/).
 add_subdirectory(calib)

@@ -729,7 +729,12 @@ TEST_F(IoTest, MalformedCommon) {
                                                                     17))),
                       "NUL");
   EXPECT_FORMAT_ERROR(LoadCalibration(Write("bin.yaml", "\x89PNG\r\n\x1a\n\xff\xfe")), "bin.yaml");
-  EXPECT_FORMAT_ERROR(SaveCamera(SampleCamera(ModelId::kPinhole), Path("no/such/dir/x.yaml")), "cannot open");
+  try {  // a file-system fault: DeviceError (Python OSError), as from every writer
+    SaveCamera(SampleCamera(ModelId::kPinhole), Path("no/such/dir/x.yaml"));
+    ADD_FAILURE() << "no error";
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(IoTest, MalformedRos) {

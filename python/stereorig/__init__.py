@@ -38,6 +38,7 @@ from stereorig.files import (
     load_camera,
     save_calibration,
     save_camera,
+    write_file_atomically,
 )
 from stereorig.calibration import CameraCalibration, calibrate, calibrate_camera
 from stereorig.images import imread, imwrite
@@ -118,6 +119,7 @@ __all__ = [
     "DeviceTimeout",
     "load_camera",
     "save_camera",
+    "write_file_atomically",
     "load_calibration",
     "save_calibration",
     "detect_calibration_format",

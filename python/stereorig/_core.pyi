@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BackendInfo', 'Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'ControlInfo', 'DepthCameraCalibration', 'DepthColorRegistration', 'DepthCorrection', 'DepthCorrectionFit', 'DepthErrorModel', 'DepthRayTable', 'Detection', 'Device', 'DeviceError', 'DeviceInfo', 'DeviceStats', 'DeviceTimeout', 'DirectoryRecorder', 'Error', 'FormatError', 'Frame', 'FrameSet', 'InvalidArgumentError', 'KINECT_RAW_C0', 'KINECT_RAW_C1', 'Rigid3', 'Scene', 'SpeckleDecoder', 'SpeckleProjector', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'StreamInfo', 'Target', 'TargetKind', 'Undistorter', 'VideoMode', 'apply_depth_correction', 'calibrate_camera', 'decompose_essential', 'depth_quantization_step', 'depth_resolution', 'depth_to_kinect_raw_image', 'depth_to_kinect_raw_scalar', 'depth_to_points', 'depth_uncertainty', 'detect', 'detect_calibration_format', 'detect_many', 'device_backends', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fit_depth_correction', 'fit_depth_correction_from_planes', 'fundamental_seven_point', 'imread', 'imwrite', 'ir_to_8bit', 'kinect_raw_to_depth_image', 'kinect_raw_to_depth_scalar', 'load_calibration', 'load_camera', 'load_depth_calibration', 'matrix_to_euler', 'matrix_to_rodrigues', 'organized_normals', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'save_depth_calibration', 'simulate_speckle', 'speckle_reference', 'stereo_calibrate', 'stereo_calibrate_depth_color', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate', 'write_pcd', 'write_ply']
+__all__: list[str] = ['BackendInfo', 'Calibration', 'CalibrationError', 'CameraCalibrationResult', 'CameraModel', 'ControlInfo', 'DepthCameraCalibration', 'DepthColorRegistration', 'DepthCorrection', 'DepthCorrectionFit', 'DepthErrorModel', 'DepthRayTable', 'Detection', 'Device', 'DeviceError', 'DeviceInfo', 'DeviceStats', 'DeviceTimeout', 'DirectoryRecorder', 'Error', 'FormatError', 'Frame', 'FrameSet', 'InvalidArgumentError', 'KINECT_RAW_C0', 'KINECT_RAW_C1', 'Rigid3', 'Scene', 'SpeckleDecoder', 'SpeckleProjector', 'StereoBlockMatcher', 'StereoCalibrationResult', 'StereoRectification', 'StereoRectifier', 'StereoRectifyResult', 'StereoSGM', 'StreamInfo', 'Target', 'TargetKind', 'Undistorter', 'VideoMode', 'apply_depth_correction', 'calibrate_camera', 'check_writable_path', 'decompose_essential', 'depth_quantization_step', 'depth_resolution', 'depth_to_kinect_raw_image', 'depth_to_kinect_raw_scalar', 'depth_to_points', 'depth_uncertainty', 'detect', 'detect_calibration_format', 'detect_many', 'device_backends', 'epilines', 'essential_from_fundamental', 'euler_to_matrix', 'find_fundamental', 'fit_depth_correction', 'fit_depth_correction_from_planes', 'fundamental_seven_point', 'imread', 'imwrite', 'ir_to_8bit', 'kinect_raw_to_depth_image', 'kinect_raw_to_depth_scalar', 'load_calibration', 'load_camera', 'load_depth_calibration', 'matrix_to_euler', 'matrix_to_rodrigues', 'organized_normals', 'parameter_names', 'pixel_ray', 'projection_uncertainty', 'read_recording_index', 'recover_pose', 'refine_in_board_plane', 'reproject_image_to_3d', 'rodrigues_to_matrix', 'ros_rectified_cameras', 'rotation_x', 'rotation_y', 'rotation_z', 'sampson_distances', 'save_calibration', 'save_camera', 'save_depth_calibration', 'simulate_speckle', 'speckle_reference', 'stereo_calibrate', 'stereo_calibrate_depth_color', 'stereo_rectify', 'stereo_rectify_uncalibrated', 'stereo_simd_targets', 'triangulate', 'write_file_atomically', 'write_pcd', 'write_ply']
 class Error(Exception):
     ...
 class InvalidArgumentError(ValueError, Error):
@@ -39,6 +39,8 @@ class CameraModel:
         K: 3x3 camera matrix (zero skew). dist: distortion coefficients in OpenCV order (plumb_bob takes 0, 4 or 5). size: (width, height) in pixels.
         """
     def __ne__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __reduce__(self) -> tuple[typing.Any, tuple[type, typing.Any]]:
         ...
     def __repr__(self) -> str:
         ...
@@ -271,6 +273,8 @@ class TargetKind:
         ...
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self) -> tuple[typing.Any, tuple[type, typing.Any]]:
         ...
     def __repr__(self) -> str:
         ...
@@ -711,6 +715,11 @@ class DeviceInfo:
     @property
     def vendor(self) -> str:
         ...
+    @property
+    def warnings(self) -> list[str]:
+        """
+        What opening found and worked around (a recording cut short, ...); stereorig.open warns.
+        """
 class Frame:
     """
     One image of one stream, with the device's and the host's timestamps.
@@ -895,13 +904,13 @@ class Device:
         """
         The stream's CameraModel in its active (or default) mode: the device's calibration if it has one, else a pinhole from the sensor's fields of view.
         """
-    def read(self, timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> typing.Any:
+    def read(self, timeout: typing.Any = 1.0) -> typing.Any:
         """
         The next frame set (waits without the GIL). Raises DeviceError after `timeout` seconds or if the device failed; returns None at the end of a recording that does not loop.
         """
     def set_control(self, name: str, value: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-    def start(self, streams: typing.Any = None, *, modes: typing.Any = None, registration: bool = False, sync: bool = False, mirror: bool = False, latest: bool = False, queue_size: typing.SupportsInt | typing.SupportsIndex = 16) -> None:
+    def start(self, streams: typing.Any = None, *, modes: typing.Any = None, registration: bool = False, sync: bool = False, mirror: bool = False, latest: bool = False, queue_size: typing.Any = 16) -> None:
         """
         Starts streaming. streams: names (default: every stream of the device); modes: {name: VideoMode | (width, height[, fps[, format]]) | dict}; registration: depth warped to colour; sync: hardware frame sync; mirror: flip left-right; latest: read() returns the newest set and discards older ones; queue_size: sets kept in queue mode before the oldest is dropped (counted in stats).
         """
@@ -1269,6 +1278,10 @@ def _open_device(uri: str, options: collections.abc.Mapping[str, str]) -> Device
     """
     OpenDevice with string options (stereorig.open converts them).
     """
+def _reconstruct(cls: typing.Any, state: typing.Any) -> typing.Any:
+    """
+    Unpickles a stereorig object (its __reduce__ names this function).
+    """
 def _rgb_to_grey(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     ...
 def _rgb_to_hsv(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
@@ -1278,6 +1291,10 @@ def apply_depth_correction(depth: typing.Any, correction: DepthCorrection) -> nu
 def calibrate_camera(object_points: typing.Any, image_points: typing.Any, image_size: typing.Any, model: str = 'plumb_bob', fix_principal_point: bool = False, fix_aspect_ratio: bool = False, zero_tangent_dist: bool = False, num_radial: typing.SupportsInt | typing.SupportsIndex = -1, fixed: collections.abc.Sequence[str] = [], initial: CameraModel | None = None, loss: str = '', loss_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, reject_outliers: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200) -> CameraCalibrationResult:
     """
     Raw calibration (points are copied into C++); stereorig.calibrate_camera is the documented entry point.
+    """
+def check_writable_path(path: str, argument: str = 'path') -> None:
+    """
+    Raises unless ``path`` can be created or replaced (not a directory or device, folder exists and is writable).
     """
 def decompose_essential(E: typing.Any) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     ...
@@ -1303,7 +1320,7 @@ def depth_uncertainty(z: typing.Any, focal_px: typing.SupportsFloat | typing.Sup
     """
     sigma_Z = Z^2 m sigma_d / (f b) (m: disparity_scale, Khoshelham & Oude Elberink 2012's d = m d' + n; 1 when sigma_d is in pixels). z: metres, a float or an array (NaN stays NaN).
     """
-def detect(image: typing.Any, target: Target, refine: bool = True, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7) -> Detection:
+def detect(image: typing.Any, target: Target, refine: bool = True, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7, max_search_side: typing.SupportsInt | typing.SupportsIndex = 1280) -> Detection:
     ...
 def detect_calibration_format(path: str) -> str:
     ...
@@ -1377,6 +1394,10 @@ def pixel_ray(camera: CameraModel, cam_from_world: Rigid3, pixel: typing.Any) ->
     """
 def projection_uncertainty(result: CameraCalibrationResult, pixels: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     ...
+def read_recording_index(directory: str) -> tuple[list[tuple[int, str, int, float, float, str]], str]:
+    """
+    A recording's frames.csv, checked as playback checks it: ([(set, stream, index, timestamp, host_time, file)], warning). file is directory joined with the recorded path; warning is non-empty when a cut last line was dropped.
+    """
 def recover_pose(E: typing.Any, left_points: typing.Any, right_points: typing.Any, K_left: typing.Any, K_right: typing.Any, max_depth: typing.SupportsFloat | typing.SupportsIndex = 50.0) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.bool]]:
     ...
 def refine_in_board_plane(image: typing.Any, camera: CameraModel, cam_from_board: Rigid3, target: Target, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], points: typing.Any, window_fraction: typing.SupportsFloat | typing.SupportsIndex = 0.7) -> numpy.typing.NDArray[numpy.float64]:
@@ -1441,6 +1462,10 @@ def stereo_simd_targets() -> list[str]:
     """
 def triangulate(P1: typing.Any, P2: typing.Any, left_points: typing.Any, right_points: typing.Any, method: str = 'optimal') -> numpy.typing.NDArray[numpy.float64]:
     ...
+def write_file_atomically(path: str, data: bytes) -> None:
+    """
+    Writes ``data`` to ``path`` in full or not at all: a temporary beside it, fsync, rename. OSError (stereorig.DeviceError) naming the file and the reason on any failure; the old file is then untouched.
+    """
 def write_pcd(path: str, points: typing.Any, colors: typing.Any = None, normals: typing.Any = None, binary: bool = True, organized: bool = True) -> int:
     """
     PCD v0.7 (binary or ASCII). An (H, W, 3) cloud with organized=True keeps its grid and NaN points (PCL's organized cloud); otherwise only the finite points are written (HEIGHT 1). rgb is packed 0x00RRGGBB (U 4).

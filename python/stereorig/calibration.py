@@ -9,6 +9,7 @@ rejected corners, and projection uncertainty anywhere in the image.
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -214,20 +215,38 @@ def calibrate_camera(
 ProgressCallback = Callable[[int, int, str], None]
 
 
-def _load_images(images: Sequence[Any]) -> Tuple[List[Any], List[str]]:
+def _load_images(images: Sequence[Any]) -> Tuple[List[Any], List[str], List[Tuple[str, str]]]:
+    """The images as arrays with their names, and the files that could not be decoded (name, reason)."""
     from stereorig.images import imread
 
-    arrays, names = [], []
+    arrays, names, unreadable = [], [], []
     for i, item in enumerate(images):
         if isinstance(item, (str, os.PathLike)):
-            arrays.append(imread(item, "gray"))
+            try:
+                arrays.append(imread(item, "gray"))
+            except _core.FormatError as e:  # truncated or corrupt: skipped like a view without a board
+                warnings.warn(f"{os.fspath(item)}: skipped: {e}", RuntimeWarning, stacklevel=3)
+                unreadable.append((os.fspath(item), str(e)))
+                continue
             names.append(os.fspath(item))
         elif isinstance(item, np.ndarray):
             arrays.append(item)
             names.append(f"image {i}")
         else:
             raise TypeError(f"images[{i}]: expected a file path or a numpy image, got {type(item).__name__}")
-    return arrays, names
+    return arrays, names, unreadable
+
+
+DUPLICATE_PX = 0.5  # views whose corners all lie this close to an earlier view's are one view
+
+
+def _duplicate_of(d: Any, ids: List[List[int]], points: List[Any], names: List[str]) -> Optional[str]:
+    """The name of an earlier kept view showing the same corners within DUPLICATE_PX, else None."""
+    mine = np.asarray(d.points)
+    for other_ids, other, name in zip(ids, points, names):
+        if list(d.ids) == other_ids and np.abs(np.asarray(other) - mine).max() < DUPLICATE_PX:
+            return name
+    return None
 
 
 def calibrate(
@@ -256,7 +275,9 @@ def calibrate(
         raise TypeError(f"images: expected a list of file paths or numpy images, got {type(images).__name__}")
     if not images:
         raise _core.CalibrationError("images: no images given")
-    arrays, names = _load_images(images)
+    arrays, names, unreadable = _load_images(images)
+    if not arrays:
+        raise _core.CalibrationError(f"images: none of the {len(images)} images could be read ({unreadable[0][1]})")
     shapes = [(a.shape[1], a.shape[0]) for a in arrays]
     width, height = max(set(shapes), key=shapes.count)
     odd = [f"{n} is {w}x{h}" for n, (w, h) in zip(names, shapes) if (w, h) != (width, height)]
@@ -272,10 +293,22 @@ def calibrate(
         if progress is not None:
             done = min(start + chunk, len(arrays))
             progress(done, len(arrays), names[done - 1])
-    obj, img, used, skipped, ids, pictures = [], [], [], [], [], []
+    obj: List[Any] = []
+    img: List[Any] = []
+    used: List[str] = []
+    ids: List[List[int]] = []
+    pictures: List[Any] = []
+    skipped = list(unreadable)
     for name, picture, d in zip(names, arrays, detections):
         if not d.found or len(d.ids) < 4:
             skipped.append((name, d.message or "no board found"))
+            continue
+        twin = _duplicate_of(d, ids, img, used)
+        if twin is not None:
+            # The same picture twice adds no information but would shrink every standard deviation.
+            reason = f"a duplicate of {twin} (every corner within {DUPLICATE_PX} px)"
+            warnings.warn(f"{name}: skipped: {reason}", RuntimeWarning, stacklevel=2)
+            skipped.append((name, reason))
             continue
         obj.append(board.object_points_of(list(d.ids)))
         img.append(d.points)

@@ -17,6 +17,7 @@ naming the URI; the device can be closed and opened again.
 
 from __future__ import annotations
 
+import warnings
 from typing import Dict, List, Union
 
 import numpy as np
@@ -66,7 +67,10 @@ def open(uri: str, **options: OptionValue) -> Device:  # stereorig.open, like gz
             text[name] = str(value)
         else:
             raise TypeError(f"{name}: device options must be bool, int, float or str, got {type(value).__name__}")
-    return _open_device(uri, text)
+    device = _open_device(uri, text)
+    for message in device.info.warnings:
+        warnings.warn(message, RuntimeWarning, stacklevel=2)
+    return device
 
 
 def colorize_depth(depth: npt.ArrayLike) -> npt.NDArray[np.uint8]:

@@ -7,7 +7,7 @@ The format is detected from the content on load. Errors are :class:`stereorig.Fo
 from __future__ import annotations
 
 import os
-from typing import Union
+from typing import Any, Union
 
 from stereorig import _core
 from stereorig._core import CameraModel, Calibration, StereoRectification
@@ -19,7 +19,10 @@ FORMATS = ("ros", "opencv", "kalibr")
 def _path(path: PathLike, argument: str = "path") -> str:
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"{argument}: expected a file path (str or os.PathLike), got {type(path).__name__}")
-    return os.fspath(path)
+    text = os.fspath(path)
+    if isinstance(text, str) and "\0" in text:  # C would read the path only up to it: another file
+        raise ValueError(f"{argument}: the path contains a NUL character")
+    return text
 
 
 def _format(format: str) -> str:
@@ -52,6 +55,31 @@ def save_calibration(calibration: Calibration, path: PathLike, format: str = "au
     _core.save_calibration(calibration, _path(path), _format(format))
 
 
+def write_file_atomically(path: PathLike, data: Union[str, bytes]) -> None:
+    """Writes ``data`` (a str as UTF-8) in full or not at all: a temporary beside ``path``, fsync, rename.
+
+    On any failure (full disk, missing folder, a directory in the way) an ``OSError``
+    (:class:`stereorig.DeviceError`) names the file and the reason, and the old file is untouched. Every
+    file stereorig writes goes through this (the C++ writers use the same code).
+    """
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise TypeError(f"data: expected str or bytes, got {type(data).__name__}")
+    _core.write_file_atomically(_path(path), bytes(data))
+
+
+def save_figure(fig: Any, path: PathLike, **savefig_kwargs: Any) -> None:
+    """A matplotlib figure written atomically; the format follows the extension (as ``savefig``)."""
+    import io
+
+    path = _path(path)
+    buf = io.BytesIO()
+    fmt = os.path.splitext(path)[1].lstrip(".").lower() or None
+    fig.savefig(buf, format=fmt, **savefig_kwargs)
+    write_file_atomically(path, buf.getvalue())
+
+
 def detect_calibration_format(path: PathLike) -> str:
     """ "ros", "opencv" or "kalibr", from the file's content."""
     return _core.detect_calibration_format(_path(path))
@@ -65,4 +93,6 @@ __all__ = [
     "save_camera",
     "save_calibration",
     "detect_calibration_format",
+    "write_file_atomically",
+    "save_figure",
 ]

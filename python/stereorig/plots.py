@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from stereorig._core import InvalidArgumentError
+from stereorig.files import save_figure
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -162,7 +163,7 @@ def _convex_hull(points: FloatArray) -> FloatArray:
 
 def _save(fig: "Figure", canvas_type: Any, path: str) -> str:
     canvas_type(fig)
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     return path
 
 

@@ -64,24 +64,67 @@ def write_pcd(
     return int(_core.write_pcd(os.fspath(path), p, c, n, binary, organized))
 
 
+_PLY_TYPES = {
+    "char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "<i2", "int16": "<i2", "ushort": "<u2",
+    "uint16": "<u2", "int": "<i4", "int32": "<i4", "uint": "<u4", "uint32": "<u4", "float": "<f4", "float32": "<f4",
+    "double": "<f8", "float64": "<f8",
+}  # fmt: skip
+
+
 def read_ply(path: PathLike) -> npt.NDArray[np.void]:
-    """Reads a binary little-endian PLY written by :func:`write_ply` (vertex element, float/uchar properties)
-    into a structured array: for tests and quick checks, not a general PLY reader."""
-    with open(os.fspath(path), "rb") as f:
+    """Reads the vertices of a binary little-endian PLY (such as :func:`write_ply`'s) into a structured array.
+
+    Scalar properties of any PLY type; a vertex element with list properties, other formats, or a file cut short
+    are a :class:`stereorig.FormatError` naming the file and, for the header, the line."""
+    name = os.fspath(path)
+    with open(name, "rb") as f:
         data = f.read()
-    end = data.index(b"end_header\n") + len(b"end_header\n")
-    lines = data[:end].decode("ascii").splitlines()
-    if lines[0] != "ply" or lines[1] != "format binary_little_endian 1.0":
-        raise ValueError(f"{os.fspath(path)}: not a binary little-endian PLY")
-    count = 0
-    fields = []
-    for line in lines[2:]:
+    marker = data.find(b"end_header\n")
+    if not data.startswith(b"ply\n") or marker < 0:
+        raise _core.FormatError(f"{name}: not a PLY file (no 'ply' ... 'end_header' header)")
+    end = marker + len(b"end_header\n")
+    try:
+        lines = data[:end].decode("ascii").splitlines()
+    except UnicodeDecodeError as e:
+        raise _core.FormatError(f"{name}: the PLY header is not ASCII (byte {e.start})") from None
+    if lines[1:2] != ["format binary_little_endian 1.0"]:
+        raise _core.FormatError(f"{name}:2: expected 'format binary_little_endian 1.0', got {lines[1:2]}")
+    count, fields, element, offset_ok = None, [], None, True
+    for number, line in enumerate(lines[2:-1], start=3):
         words = line.split()
-        if words[:2] == ["element", "vertex"]:
-            count = int(words[2])
-        elif words[0] == "property":
-            fields.append((words[2], {"float": "<f4", "uchar": "u1"}[words[1]]))
-    return np.frombuffer(data[end:], dtype=fields, count=count)
+        if not words or words[0] in ("comment", "obj_info"):
+            continue
+        if words[0] == "element" and len(words) == 3:
+            if element == "vertex":
+                break  # the vertices come first in the body; later elements are not read
+            element = words[1]
+            if element == "vertex":
+                if not words[2].isdigit():
+                    raise _core.FormatError(f"{name}:{number}: vertex count: expected an integer, got {words[2]!r}")
+                count = int(words[2])
+            else:
+                offset_ok = False  # another element before the vertices: their offset is unknown
+        elif words[0] == "property" and element == "vertex":
+            if len(words) != 3:
+                raise _core.FormatError(f"{name}:{number}: only scalar vertex properties are supported: {line!r}")
+            if words[1] not in _PLY_TYPES:
+                raise _core.FormatError(f"{name}:{number}: unknown property type {words[1]!r}")
+            fields.append((words[2], _PLY_TYPES[words[1]]))
+        elif words[0] not in ("property",):
+            raise _core.FormatError(f"{name}:{number}: unexpected header line {line!r}")
+    if count is None or not fields:
+        raise _core.FormatError(f"{name}: no vertex element with properties")
+    if not offset_ok:
+        raise _core.FormatError(f"{name}: elements before 'vertex' are not supported")
+    try:
+        dtype = np.dtype(fields)
+    except (ValueError, TypeError) as e:
+        raise _core.FormatError(f"{name}: bad vertex properties ({e})") from None
+    if count * dtype.itemsize > len(data) - end:
+        raise _core.FormatError(
+            f"{name}: cut short: {count} vertices need {count * dtype.itemsize} bytes, the file has {len(data) - end}"
+        )
+    return np.frombuffer(data, dtype=dtype, count=count, offset=end)
 
 
 __all__ = ["write_ply", "write_pcd", "read_ply"]

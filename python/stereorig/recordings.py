@@ -4,9 +4,11 @@ rig's right camera is stored as ``<stream>_1`` (``color/`` and ``color_1/``)."""
 
 from __future__ import annotations
 
-import csv
 import os
+import warnings
 from typing import List, Sequence
+
+from stereorig import _core
 
 
 def is_recording(path: str) -> bool:
@@ -22,11 +24,15 @@ def recording_images(directory: str, stream: str = "color", sensor: int = 0, eve
     if every < 1:
         raise ValueError(f"every: expected a positive integer, got {every}")
     name = stream if sensor == 0 else f"{stream}_{sensor}"
-    with open(os.path.join(directory, "frames.csv"), newline="", encoding="utf-8") as f:
-        rows = [r for r in csv.DictReader(f) if r.get("stream") == name]
-    if not rows:
+    # The one reader of frames.csv (C++, as playback uses it): paths that leave the recording, non-finite or
+    # decreasing timestamps are errors naming the line; a cut last line is dropped with a warning.
+    rows, warning = _core.read_recording_index(directory)
+    if warning:
+        warnings.warn(warning, RuntimeWarning, stacklevel=2)
+    files = [row[5] for row in rows if row[1] == name]
+    if not files:
         raise ValueError(f"{directory}: the recording has no '{name}' frames")
-    return [os.path.join(directory, r["file"]) for r in rows[::every]]
+    return files[::every]
 
 
 def expand_images(paths: Sequence[str], every: int = 1) -> List[str]:

@@ -6,6 +6,7 @@ Corner ids are shared by every target kind: ``id = r * cols + c`` over the inner
 
 from __future__ import annotations
 
+import operator
 from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -17,16 +18,28 @@ from stereorig._core import Detection, Target
 FloatArray = npt.NDArray[np.float64]
 
 
+def _count(value: object, name: str, lo: int, hi: int) -> int:
+    """``value`` as an int in [lo, hi] (numpy integers too); ValueError/TypeError naming ``name`` otherwise."""
+    if isinstance(value, bool) or not hasattr(value, "__index__"):
+        raise TypeError(f"{name}: expected an integer, got {type(value).__name__}")
+    number = operator.index(value)
+    if not lo <= number <= hi:
+        raise ValueError(f"{name}: expected {lo} to {hi}, got {number}")
+    return number
+
+
 def Chessboard(cols: int, rows: int, square: float = 1.0) -> Target:
     """A chessboard with ``cols`` x ``rows`` INNER corners (OpenCV's and ROS's ``--size 9x6``), squares of
     ``square`` metres."""
-    return Target.chessboard(cols, rows, square)
+    return Target.chessboard(_count(cols, "cols", 3, 1000), _count(rows, "rows", 3, 1000), square)
 
 
 def Charuco(squares_x: int, squares_y: int, square: float, marker: float, dictionary: str = "DICT_4X4_50") -> Target:
     """A ChArUco board of ``squares_x`` x ``squares_y`` SQUARES (OpenCV's CharucoBoard convention; its inner
     corner grid is one smaller each way), square and marker sides in metres, an OpenCV aruco dictionary name."""
-    return Target.charuco(squares_x, squares_y, square, marker, dictionary)
+    return Target.charuco(
+        _count(squares_x, "squares_x", 3, 1001), _count(squares_y, "squares_y", 3, 1001), square, marker, dictionary
+    )
 
 
 TargetLike = Union[Target, Tuple[int, int]]
@@ -44,10 +57,16 @@ def as_target(target: Any, argument: str = "target") -> Target:
     raise TypeError(f"{argument}: expected a stereorig.Chessboard/Charuco or (cols, rows), got {type(target).__name__}")
 
 
-def detect(image: Any, target: TargetLike, *, refine: bool = True, window_fraction: float = 0.7) -> Detection:
+def detect(
+    image: Any, target: TargetLike, *, refine: bool = True, window_fraction: float = 0.7, max_search_side: int = 1280
+) -> Detection:
     """Finds ``target`` in an 8/16-bit grey or RGB image (no copy when rows are contiguous; the GIL is released).
-    Returns a :class:`Detection` (``.found``, ``.points`` (N, 2), ``.ids``, ``.method``, ``.message``)."""
-    return _core.detect(image, as_target(target), refine=refine, window_fraction=window_fraction)
+    Returns a :class:`Detection` (``.found``, ``.points`` (N, 2), ``.ids``, ``.method``, ``.message``).
+    A chessboard in an image larger than ``max_search_side`` pixels is searched for at a reduced size, then
+    refined at full resolution (a 12-megapixel image answers in about a second)."""
+    return _core.detect(
+        image, as_target(target), refine=refine, window_fraction=window_fraction, max_search_side=max_search_side
+    )
 
 
 def detect_many(images: Sequence[Any], target: TargetLike, *, threads: int = 0, refine: bool = True) -> List[Detection]:

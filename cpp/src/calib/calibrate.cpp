@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <thread>
 
@@ -49,7 +50,17 @@ void CheckInputs(const Points3& object_points, const Points2& image_points, int 
       if (std::abs(X.z()) > 1e-9 * std::max(extent, 1.0))
         throw CalibrationError("object_points: " + view +
                                " is not a planar target with z = 0; only planar boards are supported");
-    for (const auto& uv : image_points[v]) Require(uv.allFinite(), "image_points", "finite values (" + view + ")");
+    for (std::size_t i = 0; i < image_points[v].size(); ++i) {
+      const Eigen::Vector2d& uv = image_points[v][i];
+      Require(uv.allFinite(), "image_points", "finite values (" + view + ")");
+      // Pixel centres are at integers, so the image covers [-0.5, w - 0.5] x [-0.5, h - 0.5].
+      if (uv.x() < -0.5 || uv.y() < -0.5 || uv.x() > width - 0.5 || uv.y() > height - 0.5) {
+        char where[160];
+        std::snprintf(where, sizeof where, "points inside image_size %dx%d; %s point %zu is at (%.2f, %.2f)", width,
+                      height, view.c_str(), i, uv.x(), uv.y());
+        Require(false, "image_points", where);
+      }
+    }
   }
   if (object_points.size() < 3)
     throw CalibrationError("calibration needs at least 3 board views, got " + std::to_string(object_points.size()) +

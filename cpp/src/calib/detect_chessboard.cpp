@@ -6,6 +6,7 @@
 // corner the detector put on the wrong feature or the refiner let slide. The candidate with the lower RMS
 // wins; ties go to findChessboardCornersSB (tried first).
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -30,24 +31,34 @@ std::vector<ChessboardCandidate> FindChessboardCandidates(const GreyImages& grey
                                                           const DetectOptions& options) {
   const cv::Size pattern(target.cols, target.rows);
   const size_t expected = static_cast<size_t>(target.cols * target.rows);
+  // The search image: reduced by the smallest integer factor that brings the longer side to max_search_side.
+  const int side = std::max(grey.grey8.cols, grey.grey8.rows);
+  const int factor = std::max(1, (side + options.max_search_side - 1) / options.max_search_side);
+  cv::Mat search = grey.grey8;
+  if (factor > 1)
+    cv::resize(grey.grey8, search, cv::Size(grey.grey8.cols / factor, grey.grey8.rows / factor), 0, 0, cv::INTER_AREA);
   std::vector<ChessboardCandidate> out;
   auto add = [&](const char* method, const std::vector<cv::Point2f>& corners) {
     if (corners.size() != expected) return;
+    std::vector<Eigen::Vector2d> points = ToEigen(corners);
+    // Pixel centres at integers in both images: full = (reduced + 0.5) * factor - 0.5.
+    for (auto& p : points) p = (p.array() + 0.5) * factor - 0.5;
     ChessboardCandidate c;
     c.method = method;
-    c.points = CanonicalChessboardOrder(ToEigen(corners), target.cols, target.rows, grey.grey8, &c.note);
+    c.points = CanonicalChessboardOrder(points, target.cols, target.rows, grey.grey8, &c.note);
+    if (factor > 1) c.note += std::string(c.note.empty() ? "" : "; ") + "found at 1/" + std::to_string(factor);
     out.push_back(std::move(c));
   };
   if (options.use_sb) {
     std::vector<cv::Point2f> corners;
-    if (cv::findChessboardCornersSB(grey.grey8, pattern, corners, cv::CALIB_CB_NORMALIZE_IMAGE)) add("sb", corners);
+    if (cv::findChessboardCornersSB(search, pattern, corners, cv::CALIB_CB_NORMALIZE_IMAGE)) add("sb", corners);
   }
   // FAST_CHECK: without it the classic detector can spend seconds on a cluttered image with no board
   // (11 s on 640x480 noise here); findChessboardCornersSB stays near 100 ms either way.
   if (options.use_classic) {
     std::vector<cv::Point2f> corners;
     if (cv::findChessboardCorners(
-            grey.grey8, pattern, corners,
+            search, pattern, corners,
             cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK))
       add("classic", corners);
   }

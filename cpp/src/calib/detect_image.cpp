@@ -60,6 +60,7 @@ void ValidateOptions(const DetectOptions& options) {
   Require(options.max_iterations > 0, "options.max_iterations", "> 0");
   Require(options.tolerance > 0.0, "options.tolerance", "> 0 (pixels)");
   Require(options.use_sb || options.use_classic, "options.use_sb/use_classic", "at least one chessboard detector");
+  Require(options.max_search_side >= 320, "options.max_search_side", ">= 320 (pixels)");
 }
 
 }  // namespace calib_internal

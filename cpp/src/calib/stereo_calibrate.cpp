@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "bundle_solver.h"
@@ -332,6 +333,20 @@ StereoCalibrationResult StereoCalibrate(const Points3& object_points, const Poin
   const Eigen::Matrix3d St = result.covariance.block<3, 3>(nl + nr + 3, nl + nr + 3);
   const Eigen::Vector3d u = T.normalized();
   result.baseline_std = std::sqrt(std::max(0.0, u.dot(St * u)));
+  // Two cameras at one place (the same images given as both sides, or one camera twice) fit perfectly with
+  // T = 0, and every later step (rectification, depth) would divide by it.
+  std::vector<double> distances;
+  for (const Rigid3d& pose : result.left_from_board) distances.push_back(pose.t.norm());
+  const double distance = distances.empty() ? 1.0 : Median(distances);
+  const double baseline = T.norm();
+  if (!(baseline > 3.0 * result.baseline_std) || !(baseline > 1e-4 * distance)) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  "the baseline |T| = %.3g m (+- %.2g m) is not significantly above zero (boards at %.2g m): are the "
+                  "left and right images from two different cameras?",
+                  baseline, result.baseline_std, distance);
+    throw CalibrationError(msg);
+  }
   return result;
 }
 

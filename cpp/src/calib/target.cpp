@@ -90,9 +90,10 @@ Target Target::Charuco(int squares_x, int squares_y, double square, double marke
 void Target::Validate() const {
   Require(std::isfinite(square) && square > 0.0, "target.square", "a finite side length > 0 (metres)");
   if (kind == TargetKind::kChessboard) {
-    // Two inner corners per direction is the least a grid detector can order.
-    Require(cols >= 2 && rows >= 2, "target.cols/rows",
-            "at least 2 x 2 inner corners, got " + std::to_string(cols) + " x " + std::to_string(rows));
+    // OpenCV's corner finder needs at least 3 inner corners per direction (it fails with "-211" below that);
+    // 1000 x 1000 is far beyond any printed board.
+    Require(cols >= 3 && rows >= 3 && cols <= 1000 && rows <= 1000, "target.cols/rows",
+            "3 to 1000 inner corners per direction, got " + std::to_string(cols) + " x " + std::to_string(rows));
     return;
   }
   Require(kind == TargetKind::kCharuco, "target.kind", "chessboard or charuco");

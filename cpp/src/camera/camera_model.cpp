@@ -177,8 +177,15 @@ Eigen::Matrix3d CameraModel::K() const {
   return K;
 }
 
+bool IsRotation(const Eigen::Matrix3d& R) {
+  // Files keep 6-9 digits: a rotation read back is orthonormal to about 1e-6.
+  return R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-4 &&
+         R.determinant() > 0.0;
+}
+
 void CameraModel::set_rectification(const Eigen::Matrix3d& R) {
   Require(R.allFinite(), "R", "rectification matrix must be finite");
+  Require(IsRotation(R), "R", "a rotation matrix (R^T R = I, det R = +1) as the rectification");
   rectification_ = R;
 }
 

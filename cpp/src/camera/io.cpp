@@ -75,6 +75,8 @@ auto Guarded(const std::string& path, F&& f) -> decltype(f()) {
     return f();
   } catch (const FormatError&) {
     throw;
+  } catch (const DeviceError&) {
+    throw;  // a file-system fault (missing folder, full disk) stays an OSError in Python, as for every writer
   } catch (const YAML::Exception& e) {
     Fail(path, "", std::string("YAML error: ") + e.what());
   } catch (const cv::Exception& e) {

@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "io_common.h"
+#include "stereorig/core/atomic_file.h"
 
 namespace stereorig {
 namespace io_internal {
@@ -19,8 +20,13 @@ void Fail(const std::string& path, const std::string& key, const std::string& pr
 // ---- files -----------------------------------------------------------------------------------------
 
 std::string ReadCalibrationText(const std::string& path) {
+  Require(path.find('\0') == std::string::npos, "path", "a path without NUL bytes");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) Fail(path, "", "cannot open: is a directory");
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status)) Fail(path, "", "cannot open: is a directory");
+  // A FIFO or device would block the reader (uninterruptibly, from Python) or never end.
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    Fail(path, "", "not a regular file (a FIFO, device or socket); expected a calibration file");
   std::ifstream f(path, std::ios::binary);
   if (!f) Fail(path, "", "cannot open file (missing or unreadable)");
   std::string text;
@@ -37,13 +43,7 @@ std::string ReadCalibrationText(const std::string& path) {
   return text;
 }
 
-void WriteCalibrationText(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) Fail(path, "", "cannot open file for writing");
-  f.write(text.data(), static_cast<std::streamsize>(text.size()));
-  f.close();
-  if (!f) Fail(path, "", "write failed");
-}
+void WriteCalibrationText(const std::string& path, const std::string& text) { WriteFileAtomically(path, text); }
 
 }  // namespace io_internal
 }  // namespace stereorig

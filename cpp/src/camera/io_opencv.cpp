@@ -209,7 +209,11 @@ CameraModel ReadCvCamera(const std::string& path, const CvNode& root, const std:
     cam.name = name.text;
   }
   const std::string rkey = "rectification_matrix" + s;
-  if (CvHas(root, rkey)) cam.set_rectification(AsShape(path, rkey, ReadCvMatrix(path, rkey, Get(root, rkey)), 3, 3));
+  if (CvHas(root, rkey)) {
+    const Eigen::Matrix3d R = AsShape(path, rkey, ReadCvMatrix(path, rkey, Get(root, rkey)), 3, 3);
+    if (!IsRotation(R)) Fail(path, rkey, "not a rotation (R^T R = I, det R = +1)");
+    cam.set_rectification(R);
+  }
   const std::string pkey = "projection_matrix" + s;
   if (CvHas(root, pkey)) cam.set_projection(AsShape(path, pkey, ReadCvMatrix(path, pkey, Get(root, pkey)), 3, 4));
   return cam;

@@ -135,6 +135,7 @@ Calibration LoadRos(const std::string& path, const YAML::Node& root) {
   if (YamlHas(root, "rectification_matrix")) {
     const RosMatrix R = ReadRosMatrix(path, "rectification_matrix", root["rectification_matrix"]);
     ExpectShape(path, "rectification_matrix", R, 3, 3);
+    if (!IsRotation(ToEigen<3, 3>(R))) Fail(path, "rectification_matrix", "not a rotation (R^T R = I, det R = +1)");
     camera.set_rectification(ToEigen<3, 3>(R));
   }
   if (YamlHas(root, "projection_matrix")) {

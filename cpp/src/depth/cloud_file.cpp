@@ -1,9 +1,6 @@
 #include "cloud_file.h"
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-
+#include "stereorig/core/atomic_file.h"
 #include "stereorig/core/error.h"
 
 namespace stereorig::cloud_file {
@@ -22,12 +19,10 @@ void RequireCloud(const PointCloudView& cloud) {
 }
 
 void WriteFile(const std::string& path, const std::string& header, const std::string& body) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw DeviceError(path + ": cannot open for writing: " + std::strerror(errno));
-  const bool ok = std::fwrite(header.data(), 1, header.size(), f) == header.size() &&
-                  std::fwrite(body.data(), 1, body.size(), f) == body.size();
-  const int saved = errno;
-  if (std::fclose(f) != 0 || !ok) throw DeviceError(path + ": write failed: " + std::strerror(ok ? errno : saved));
+  AtomicFile file(path);
+  file.Write(header);
+  file.Write(body);
+  file.Commit();
 }
 
 }  // namespace stereorig::cloud_file

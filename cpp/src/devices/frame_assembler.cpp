@@ -90,7 +90,10 @@ std::optional<FrameSet> FrameAssembler::Pop(double timeout_s) {
   if (!(timeout_s >= 0) || std::isinf(timeout_s))
     throw InvalidArgument("timeout: expected a finite number of seconds >= 0, got " + std::to_string(timeout_s));
   std::unique_lock<std::mutex> lock(mutex_);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  // Clamped to 30 years: a larger wait overflowed the clock's 64-bit nanoseconds, and wait_until then never
+  // woke for arriving frames.
+  const auto wait = std::chrono::duration<double>(std::min(timeout_s, 1e9));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::nanoseconds>(wait);
   const auto done = [&] { return !queue_.empty() || !failure_.empty() || finished_ || !running_; };
   if (!ready_.wait_until(lock, deadline, done)) {
     char msg[96];

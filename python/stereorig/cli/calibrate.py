@@ -24,6 +24,8 @@ from stereorig.calibration import CameraCalibration, parse_robust
 from stereorig.cli.bag_input import add_bag_arguments, mono_views
 from stereorig.cli.errors import CliError, Parser, require_file
 from stereorig.cli.progress import Progress
+from stereorig.cli.outputs import output_file, output_folder
+from stereorig.files import write_file_atomically
 
 MODELS = ("plumb_bob", "rational_polynomial", "equidistant", "fisheye", "pinhole")
 FLAG_FACTOR = 1.5  # a view whose RMS exceeds this times the overall RMS is flagged
@@ -36,8 +38,8 @@ def board_size(text: str) -> Tuple[int, int]:
         cols, rows = (int(p) for p in parts)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected COLSxROWS such as 9x6, got '{text}'") from None
-    if cols < 2 or rows < 2:
-        raise argparse.ArgumentTypeError(f"expected at least 2x2, got '{text}'")
+    if not (3 <= cols <= 1000 and 3 <= rows <= 1000):
+        raise argparse.ArgumentTypeError(f"expected 3 to 1000 inner corners per direction (such as 9x6), got '{text}'")
     return cols, rows
 
 
@@ -154,6 +156,10 @@ def run(args: argparse.Namespace) -> int:
     if args.every < 1:
         raise CliError("--every: expected a positive integer", 2)
     target = make_target(args)
+    output_file(args.out, "-o", make_folder=True)
+    output_file(args.report, "--report")
+    if args.plots:
+        output_folder(args.plots, "--plots")
     images: List[Any]
     if args.bag:
         if args.images:
@@ -189,14 +195,11 @@ def run(args: argparse.Namespace) -> int:
     camera = result.camera
     camera.name = args.name
     fmt = args.format or ("opencv" if args.out.lower().endswith((".xml", ".json")) else "ros")
-    out_dir = os.path.dirname(os.path.abspath(args.out))
-    os.makedirs(out_dir, exist_ok=True)
     stereorig.save_camera(camera, args.out, fmt)
     print(summary(result))
     print(f"wrote {args.out} ({fmt})")
     if args.report:
-        with open(args.report, "w", encoding="utf-8") as f:
-            json.dump(report(result), f, indent=2)
+        write_file_atomically(args.report, json.dumps(report(result), indent=2))
         print(f"wrote {args.report}")
     if args.plots:
         try:

@@ -18,7 +18,9 @@ import numpy as np
 
 import stereorig
 from stereorig.cli.errors import CliError, Parser, require_file
+from stereorig.cli.outputs import output_file
 from stereorig.depth import DEFAULT_STEREO_SIGMA_D, rig_error_model
+from stereorig.files import save_figure
 
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
@@ -125,6 +127,7 @@ def curves(args: argparse.Namespace) -> Tuple[np.ndarray, List[Tuple[str, np.nda
 
 def run(args: argparse.Namespace) -> int:
     """Prints the table and writes the plot."""
+    output_file(args.out, "-o")
     z, lines = curves(args)
     table_z = np.unique(np.round(np.linspace(args.range[0], args.range[1], 6), 3))
     headers = ["Z (m)"] + [label.split(" (")[0] + " (mm)" for label, _, _ in lines]
@@ -162,7 +165,7 @@ def write_plot(path: str, z: np.ndarray, lines: List[Tuple[str, np.ndarray, str]
     directory = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(directory):
         raise CliError(f"-o: directory {directory} does not exist")
-    fig.savefig(path)
+    save_figure(fig, path)
 
 
 __all__: List[str] = ["add_parser", "run"]

@@ -18,6 +18,7 @@ import numpy.typing as npt
 
 import stereorig
 from stereorig.cli.errors import CliError, Parser, require_file
+from stereorig.cli.outputs import output_file
 from stereorig.colormap import colorize_disparity
 from stereorig.pointcloud import write_ply
 
@@ -66,6 +67,9 @@ def run(args: argparse.Namespace) -> int:
     """Matches the pair, writes the outputs, prints one line per file."""
     if args.cloud and not args.calib:
         raise CliError("--cloud needs --calib (the reprojection matrix Q comes from the calibration)", 2)
+    output_file(args.out, "-o")
+    output_file(args.png, "--png")
+    output_file(args.cloud, "--cloud")
     left = stereorig.imread(require_file(args.left))
     right = stereorig.imread(require_file(args.right))
     if left.shape != right.shape or left.dtype != right.dtype:

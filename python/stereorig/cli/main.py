@@ -25,7 +25,7 @@ from stereorig.cli import (
     undistort,
     virtual_camera,
 )
-from stereorig.cli import depth_error
+from stereorig.cli import depth_error, outputs
 from stereorig.cli.errors import PROG, CliError, Parser, describe
 
 Command = Callable[[argparse.Namespace], int]
@@ -59,7 +59,14 @@ def run(argv: Optional[Sequence[str]] = None) -> int:
     """Parses ``argv`` (default: ``sys.argv[1:]``) and runs the subcommand; errors propagate."""
     args = build_parser().parse_args(None if argv is None else list(argv))
     command: Command = args.func
-    return command(args)
+    outputs.begin_run()
+    status = 1
+    try:
+        status = command(args)
+    finally:
+        if status != 0:  # an exception, Ctrl-C or a failure status: nothing half-made stays behind
+            outputs.remove_created()
+    return status
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -14,6 +14,7 @@ import numpy as np
 
 import stereorig
 from stereorig.cli.errors import CliError, Parser, require_file
+from stereorig.cli.outputs import output_file, output_folder
 
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
@@ -61,8 +62,11 @@ def run(args: argparse.Namespace) -> int:
     for name, img, cam in (("LEFT", a, left_cam), ("RIGHT", b, right_cam)):
         if (img.shape[1], img.shape[0]) != tuple(cam.size):
             raise CliError(f"{name}: image is {img.shape[1]}x{img.shape[0]}, the camera {cam.size[0]}x{cam.size[1]}")
+    output_folder(args.out, "-o")
+    names = ("left_rect.png", "right_rect.png", "side_by_side.png")
+    for name in names:
+        output_file(os.path.join(args.out, name), "-o")
     la, rb = rect.rectify(a, b)
-    os.makedirs(args.out, exist_ok=True)
     for name, img in (("left_rect.png", la), ("right_rect.png", rb), ("side_by_side.png", side_by_side(la, rb))):
         stereorig.imwrite(os.path.join(args.out, name), img)
         print(f"wrote {os.path.join(args.out, name)}")

@@ -24,6 +24,8 @@ from stereorig.cli.calibrate import MODELS, board_size, positive
 from stereorig.cli.bag_input import add_bag_arguments, stereo_views
 from stereorig.cli.errors import CliError, Parser, require_file
 from stereorig.stereo_calibration import StereoCalibration, _pair_name
+from stereorig.cli.outputs import output_file, output_folder
+from stereorig.files import write_file_atomically
 
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
@@ -129,11 +131,13 @@ def run(args: argparse.Namespace) -> int:
         right = [require_file(p) for p in args.right]
         if len(left) != len(right):
             raise CliError(f"--right: expected one image per --left image ({len(left)}), got {len(right)}")
+    output_folder(args.out, "-o")
+    for name in ("left.yaml", "right.yaml", "stereo.yml", "report.json"):
+        output_file(os.path.join(args.out, name), "-o")
     model = "equidistant" if args.model == "fisheye" else args.model
     result = stereorig.calibrate_stereo(left, right, target, model, fix_intrinsics=args.fix_intrinsics)
     pair_views = name_views(result, left_labels, right_labels) if args.bag else file_pairs(left, right)
     rect = stereorig.stereo_rectify(result.left, result.right, result.R, result.T, alpha=args.alpha)
-    os.makedirs(args.out, exist_ok=True)
     left_cam, right_cam = rect.left_camera, rect.right_camera
     left_cam.name, right_cam.name = "left", "right"
     stereorig.save_camera(left_cam, os.path.join(args.out, "left.yaml"), "ros")
@@ -141,8 +145,7 @@ def run(args: argparse.Namespace) -> int:
     stereorig.save_calibration(rect.calibration(), os.path.join(args.out, "stereo.yml"), "opencv")
     report: Dict[str, Any] = result.report()
     report["rectified_vertical_error_px"] = rectified_vertical_error(result, rect, pair_views)
-    with open(os.path.join(args.out, "report.json"), "w", encoding="utf-8") as f:
-        json.dump(report, f, indent=2)
+    write_file_atomically(os.path.join(args.out, "report.json"), json.dumps(report, indent=2))
     print(
         f"{len(result.pair_names)} pairs, stereo RMS {result.rms:.4f} px (left {result.rms_left:.4f}, "
         f"right {result.rms_right:.4f})"

@@ -17,6 +17,7 @@ import numpy.typing as npt
 
 import stereorig
 from stereorig.cli.errors import CliError, Parser, require_file
+from stereorig.cli.outputs import output_file, output_folder
 from stereorig.cli.progress import Progress
 
 BT601 = (0.299, 0.587, 0.114)
@@ -69,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:
         raise CliError(f"several images named {', '.join(repeated)}: their outputs would overwrite each other")
-    os.makedirs(args.out, exist_ok=True)
+    output_folder(args.out, "-o")
+    for src in images:
+        output_file(output_path(src, args.out), "-o")
     with Progress(len(images)) as progress:
         for src in images:
             progress.step(os.path.basename(src))

@@ -30,6 +30,11 @@ struct DetectOptions {
   double max_window_radius = 40.0;  // pixels, for huge ones
   int max_iterations = 30;
   double tolerance = 1e-4;  // pixels: stop when the step is smaller
+  // Chessboards in larger images are searched for in a copy reduced by an integer factor until its longer side
+  // is at most this many pixels, then refined at full resolution. OpenCV's detectors take time superlinear in
+  // the image size without a board (a 4000 x 3000 image with none took over 90 s); refinement fixes the
+  // position, so the reduction costs no accuracy, only the smallest boards (squares under ~4 px reduced).
+  int max_search_side = 1280;
 };
 
 struct Detection {

@@ -84,6 +84,8 @@ struct DeviceInfo {
   std::string vendor;
   std::string serial;  // may be empty
   std::vector<StreamInfo> streams;
+  // What opening found and worked around, e.g. a recording cut short (stereorig.open warns with each).
+  std::vector<std::string> warnings;
   const StreamInfo* Find(StreamType type) const;
 };
 

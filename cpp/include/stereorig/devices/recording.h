@@ -21,6 +21,12 @@ class DirectoryRecorder {
  public:
   // Creates `directory` (and its parents). Throws DeviceError if it holds a frames.csv already, unless
   // `overwrite`. PNG encoding runs on a background thread; Write blocks only when `max_pending` sets wait.
+  //
+  // Crash-safe: frames.csv gets a set's lines only once all of its PNGs are written, in one write, flushed at
+  // once and fsynced at least once a second, so a killed recorder leaves every complete set replayable. With
+  // `overwrite`, the new recording is made in a folder beside it and swapped in (one atomic rename exchange)
+  // when its first set is complete: until then the old recording stays whole, afterwards no stale frame of
+  // it remains. A recorder closed before its first set leaves the old recording untouched.
   explicit DirectoryRecorder(const std::string& directory, bool overwrite = false, std::size_t max_pending = 64);
   ~DirectoryRecorder();
   DirectoryRecorder(const DirectoryRecorder&) = delete;
@@ -38,7 +44,12 @@ class DirectoryRecorder {
   void Run();
   void WriteSet(const FrameSet& set, std::int64_t number);
 
+  void SwapInNewRecording();
+
   std::string directory_;
+  std::string writing_dir_;  // directory_, or the staging folder beside it until the first set (overwrite)
+  bool swap_pending_ = false;
+  double last_sync_ = 0.0;  // steady-clock seconds of the last fsync of frames.csv
   std::size_t max_pending_;
   mutable std::mutex mutex_;
   std::condition_variable changed_;

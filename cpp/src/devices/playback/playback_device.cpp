@@ -18,9 +18,9 @@
 #include "devices/frame_assembler.h"
 #include "devices/frames.h"
 #include "devices/options.h"
-#include "devices/playback/recording_index.h"
 #include "stereorig/camera/io.h"
 #include "stereorig/core/error.h"
+#include "stereorig/devices/recording_index.h"
 
 namespace stereorig::devices {
 namespace {
@@ -47,6 +47,7 @@ class PlaybackDevice : public Device {
     info_.backend = "playback";
     info_.name = "recording " + fs::path(uri.target).filename().string();
     info_.vendor = "stereorig";
+    if (!index_.warning.empty()) info_.warnings.push_back(index_.warning);
     for (StreamType type : index_.streams) {
       const RecordedFrame* first = nullptr;
       std::vector<double> stamps;

@@ -6,7 +6,7 @@
 
 #include "stereorig/devices/device.h"
 
-namespace stereorig::devices {
+namespace stereorig {
 
 struct RecordedFrame {
   StreamType stream = StreamType::kDepth;
@@ -26,10 +26,12 @@ struct RecordingIndex {
   std::string directory;
   std::vector<StreamType> streams;  // in order of first appearance
   std::vector<RecordedSet> sets;
+  std::string warning;  // non-empty when the index was cut short and only its complete sets are replayed
 };
 
-// Throws DeviceError naming the file and line for a missing directory, a missing or malformed frames.csv, or a
-// frame file that does not exist.
+// Throws DeviceError naming the file and line for a missing directory, a missing, non-regular or malformed
+// frames.csv (non-finite or decreasing timestamps, set numbers out of range or order, frame paths that leave the
+// recording), or a frame file that does not exist. A last line cut short is dropped with `warning` set.
 RecordingIndex ReadRecordingIndex(const std::string& directory);
 
-}  // namespace stereorig::devices
+}  // namespace stereorig
