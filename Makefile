@@ -113,9 +113,10 @@ test-stubs: build
 	$(VPY) scripts/check_stubs.py
 
 # The parsers of outside files under a long hypothesis run (make test runs 150 cases per parser of the same
-# tests/fuzz/; this draws new random ones each time).
+# tests/fuzz/; this draws new random ones each time). FUZZ_EXAMPLES=N sets the cases per parser.
+FUZZ_EXAMPLES ?= 20000
 fuzz: build
-	cd tests && STEREORIG_FUZZ_EXAMPLES=20000 STEREORIG_FUZZ_RANDOM=1 ../$(VPY) -m pytest -q -n $(JOBS) fuzz
+	cd tests && STEREORIG_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) STEREORIG_FUZZ_RANDOM=1 ../$(VPY) -m pytest -q -n $(JOBS) fuzz
 
 # AddressSanitizer + UBSan on the C++ unit tests (separate build dir). -O1 -g1 (line tables only): reports keep
 # file:line, and the build takes about half the time of -O2 -g (measured on calibrate.cpp: 175 s vs 312 s).

@@ -72,6 +72,10 @@ void init_errors(py::module_& m) {
     } catch (const Error& e) {
       PyErr_SetString(error, e.what());
     } catch (const cv::Exception& e) {
+      if (e.code == cv::Error::StsNoMem) {  // OpenCV's allocator: a MemoryError, as Python's own
+        PyErr_SetString(PyExc_MemoryError, ("out of memory: " + e.err).c_str());
+        return;
+      }
       // An OpenCV check we did not pre-empt: still a clean Python error, never an abort.
       PyErr_SetString(invalid, e.what());
     }

@@ -22,7 +22,7 @@ CASES: list[tuple[str, Callable[[], Any], type, str]] = [
     ("3-d points", lambda: CAM.project(np.ones((2, 3, 3))), ValueError, "points"),
     ("singular R", lambda: CAM.undistort_points(np.ones((3, 2)), np.zeros((3, 3))), ValueError, "R"),
     ("NaN P", lambda: CAM.undistort_points(np.ones((3, 2)), None, np.full((3, 4), np.nan)), ValueError, "P"),
-    ("huge map", lambda: CAM.undistort_rectify_map(None, None, (1 << 20, 1 << 20)), ValueError, "memory"),
+    ("huge map", lambda: CAM.undistort_rectify_map(None, None, (1 << 20, 1 << 20)), ValueError, "32768"),
     ("zero map size", lambda: CAM.undistort_rectify_map(None, None, (0, 10)), ValueError, "size"),
     ("float map size", lambda: CAM.undistort_rectify_map(None, None, (10.5, 10)), TypeError, "size"),
     ("empty image", lambda: CAM.undistort(np.zeros((0, 0), np.uint8)), ValueError, "image"),

@@ -100,9 +100,21 @@ def test_duplicate_views_are_merged_with_a_warning(tmp_path: Path) -> None:
         copies.append(str(tmp_path / f"again{k}.jpg"))
         shutil.copy(LEFT[0], copies[-1])
     board = stereorig.Chessboard(9, 6, 0.025)
-    with pytest.warns(RuntimeWarning, match="again0.jpg: skipped: a duplicate of .*left01.jpg"):
+    with pytest.warns(RuntimeWarning) as caught:
         merged = stereorig.calibrate([LEFT[0], *copies, *LEFT[1:4]], board, board_plane_passes=0)
+    messages = [str(w.message) for w in caught]
+    assert len(messages) == 2 and all("skipped: a duplicate of " + LEFT[0] in m for m in messages), messages
     assert [name for name, _ in merged.skipped] == copies
     once = stereorig.calibrate(LEFT[:4], board, board_plane_passes=0)
     assert merged.camera.params[0] == pytest.approx(once.camera.params[0], rel=1e-9)
     assert merged.std["fx"] == pytest.approx(once.std["fx"], rel=1e-9)  # honest: not shrunk by the copies
+
+
+@pytest.mark.parametrize("size", [(40000, 480), (640, 40000), (100000, 100000)])
+def test_an_image_size_over_the_limit_is_refused_before_allocating(size: tuple[int, int]) -> None:
+    K = [[500.0, 0, 320], [0, 500, 240], [0, 0, 1]]
+    with pytest.raises(ValueError, match="size: .*at most 32768"):
+        stereorig.CameraModel(K, size=size, model="pinhole")
+    cam = stereorig.CameraModel(K, size=(640, 480), model="pinhole")
+    with pytest.raises(ValueError, match="size: .*at most 32768"):
+        stereorig.Undistorter(cam, size=size)

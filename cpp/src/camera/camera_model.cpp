@@ -145,6 +145,10 @@ CameraModel::CameraModel(ModelId model, int width, int height, std::vector<doubl
   Require(id >= 0 && id <= static_cast<int>(ModelId::kEquidistant), "model", "unknown model id " + std::to_string(id));
   const int nd = NumDistortion(model);
   Require(width >= 0 && height >= 0, "size", "width and height must be >= 0");
+  // Larger than any sensor: a typo's 10^9-pixel maps would otherwise be allocated before anything fails.
+  Require(width <= kMaxImageSide && height <= kMaxImageSide, "size",
+          "width and height at most " + std::to_string(kMaxImageSide) + " pixels, got " + std::to_string(width) +
+              " x " + std::to_string(height));
   Require(static_cast<int>(params_.size()) == 4 + nd, "params",
           std::string("model ") + ModelName(model) + " takes " + std::to_string(4 + nd) +
               " parameters (fx fy cx cy + " + std::to_string(nd) + " distortion), got " +

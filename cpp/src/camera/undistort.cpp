@@ -14,6 +14,8 @@ namespace stereorig {
 void UndistortRectifyMap(const CameraModel& camera, const Eigen::Matrix3d& R, const Eigen::Matrix3d& new_K,
                          cv::Size new_size, cv::Mat* map_x, cv::Mat* map_y) {
   Require(new_size.width > 0 && new_size.height > 0, "size", "new image size must be positive");
+  Require(new_size.width <= kMaxImageSide && new_size.height <= kMaxImageSide, "size",
+          "a new image size of at most " + std::to_string(kMaxImageSide) + " pixels per side");
   Require(R.allFinite() && std::abs(R.determinant()) > 1e-12, "R", "must be a finite, invertible 3x3 matrix");
   Require(new_K.allFinite() && std::abs(new_K.determinant()) > 1e-12, "new_K",
           "must be a finite, invertible 3x3 matrix");

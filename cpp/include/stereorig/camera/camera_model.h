@@ -12,6 +12,9 @@ namespace stereorig {
 
 using Matrix34d = Eigen::Matrix<double, 3, 4>;
 
+// The largest image side a camera model or an undistortion map accepts (pixels).
+inline constexpr int kMaxImageSide = 32768;
+
 // True for a finite orthonormal matrix with det +1, to the 1e-4 that files written with 6-9 digits keep.
 bool IsRotation(const Eigen::Matrix3d& R);
 
