@@ -8,17 +8,12 @@ import numpy as np
 import pytest
 
 import stereorig
+from recording_files import write_depth_recording
 
 
 @pytest.fixture
 def recording(tmp_path: Path) -> Path:
-    (tmp_path / "depth").mkdir()
-    rows = ["set,stream,index,timestamp,host_time,file"]
-    for k in range(4):
-        stereorig.imwrite(tmp_path / "depth" / f"{k:06d}.png", np.full((4, 6), 1000 + k, np.uint16))
-        rows.append(f"{k},depth,{k},{k / 30:.9f},{100 + k / 30:.9f},depth/{k:06d}.png")
-    (tmp_path / "frames.csv").write_text("\n".join(rows) + "\n")
-    return tmp_path
+    return write_depth_recording(tmp_path, sets=4)
 
 
 @pytest.mark.parametrize(

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import stereorig
+from recording_files import write_depth_recording
 
 DATA = Path("/usr/share/doc/opencv-doc/examples/data")
 
@@ -114,12 +115,7 @@ def test_uint16_round_trips_where_the_format_holds_it(tmp_path: Path, ext: str) 
 
 
 def test_a_huge_read_timeout_still_returns_frames(tmp_path: Path) -> None:
-    (tmp_path / "depth").mkdir()
-    rows = ["set,stream,index,timestamp,host_time,file"]
-    for k in range(3):
-        stereorig.imwrite(tmp_path / "depth" / f"{k:06d}.png", np.full((4, 6), 1000 + k, np.uint16))
-        rows.append(f"{k},depth,{k},{k / 30:.9f},{100 + k / 30:.9f},depth/{k:06d}.png")
-    (tmp_path / "frames.csv").write_text("\n".join(rows) + "\n")
+    write_depth_recording(tmp_path)
     code = (
         "import stereorig\n"
         f"with stereorig.open('playback://{tmp_path}', speed=0) as p:\n"

@@ -9,12 +9,10 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import stereorig
-
-HEADER = "set,stream,index,timestamp,host_time,file"
+from recording_files import index_rows, write_depth_recording
 
 
 def record(out: Path, *extra: str) -> subprocess.Popen[bytes]:
@@ -101,14 +99,7 @@ def test_overwrite_keeps_the_old_recording_until_the_first_new_set(tmp_path: Pat
     assert [p.name for p in tmp_path.iterdir()] == ["rec"]
 
 
-def write_index(directory: Path, rows: list[str]) -> None:
-    (directory / "depth").mkdir(parents=True, exist_ok=True)
-    for k in range(3):
-        stereorig.imwrite(directory / "depth" / f"{k:06d}.png", np.full((4, 6), 1000 + k, np.uint16))
-    (directory / "frames.csv").write_text("\n".join([HEADER, *rows]) + "\n")
-
-
-GOOD = [f"{k},depth,{k},{k / 30:.9f},{100 + k / 30:.9f},depth/{k:06d}.png" for k in range(3)]
+GOOD = index_rows(3)
 BAD = {
     "parent path": ("2,depth,2,0.1,100.1,../../etc/passwd", "not a path inside the recording"),
     "absolute path": ("2,depth,2,0.1,100.1,/etc/passwd", "not a path inside the recording"),
@@ -125,7 +116,7 @@ BAD = {
 @pytest.mark.parametrize("case", sorted(BAD))
 def test_playback_refuses_an_index_that_lies(tmp_path: Path, case: str) -> None:
     line, message = BAD[case]
-    write_index(tmp_path, [*GOOD[:2], line])
+    write_depth_recording(tmp_path, rows=[*GOOD[:2], line])
     with pytest.raises(stereorig.DeviceError, match=message) as info:
         stereorig.open(f"playback://{tmp_path}", speed=0)
     assert "frames.csv:4" in str(info.value)  # names the line
@@ -142,5 +133,5 @@ def test_a_fifo_index_is_refused_at_once(tmp_path: Path) -> None:
 
 
 def test_the_good_index_plays(tmp_path: Path) -> None:
-    write_index(tmp_path, GOOD)
+    write_depth_recording(tmp_path)
     assert replay(tmp_path) == 3
