@@ -1,15 +1,16 @@
 #include "arrays.h"
 
 #include <string>
+#include <vector>
 
 namespace stereorig::py_bindings {
-namespace {
-
 std::string ShapeOf(const py::array& a) {
   std::string s = "(";
   for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
   return s + (a.ndim() == 1 ? ",)" : ")");
 }
+
+namespace {
 
 // The object as a numpy array of a real (bool excluded) dtype, else TypeError.
 py::array AsRealArray(py::handle obj, const char* name) {
@@ -115,31 +116,67 @@ cv::Size AsSize(py::handle obj, const char* name) {
   return {wh[0], wh[1]};
 }
 
-cv::Mat AsImage(py::handle obj, const char* name, py::object* keep_alive) {
-  py::array a;
-  try {
-    a = py::array::ensure(obj);
-  } catch (const py::error_already_set&) {
+namespace {
+
+std::string Alternatives(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    s += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
   }
-  if (!a || obj.is_none()) throw py::type_error(std::string(name) + ": expected a numpy image array");
-  int depth;
+  return s;
+}
+
+std::string DepthNames(unsigned depths) {
+  std::vector<std::string> names;
+  if (depths & kImageU8) names.push_back("uint8");
+  if (depths & kImageU16) names.push_back("uint16");
+  if (depths & kImageF32) names.push_back("float32");
+  return Alternatives(names);
+}
+
+std::string ShapeNames(unsigned channels) {
+  std::vector<std::string> names;
+  if (channels & kOneChannel) names.push_back("(H, W)");
+  for (int c = 1; c <= 4; ++c) {
+    if (channels & (1u << c)) names.push_back("(H, W, " + std::to_string(c) + ")");
+  }
+  return Alternatives(names);
+}
+
+}  // namespace
+
+cv::Mat AsImage(py::handle obj, const char* name, py::object* keep_alive, ImageSpec spec) {
+  py::array a;
+  if (!obj.is_none()) {
+    try {
+      a = py::array::ensure(obj);
+    } catch (const py::error_already_set&) {
+    }
+  }
+  if (!a) {
+    throw py::type_error(std::string(name) + ": expected a numpy image of " + DepthNames(spec.depths) + ", got " +
+                         std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
+  }
+  // By kind and size, not by dtype identity: a byte-swapped or re-created dtype is the same element type.
   const auto dt = a.dtype();
-  if (dt.is(py::dtype::of<uint8_t>())) {
-    depth = CV_8U;
-  } else if (dt.is(py::dtype::of<uint16_t>())) {
-    depth = CV_16U;
-  } else if (dt.is(py::dtype::of<float>())) {
-    depth = CV_32F;
-  } else {
-    throw py::type_error(std::string(name) + ": expected dtype uint8, uint16 or float32, got " +
+  const char kind = dt.kind();
+  const py::ssize_t size = dt.itemsize();
+  int depth = -1;
+  if (kind == 'u' && size == 1 && (spec.depths & kImageU8)) depth = CV_8U;
+  if (kind == 'u' && size == 2 && (spec.depths & kImageU16)) depth = CV_16U;
+  if (kind == 'f' && size == 4 && (spec.depths & kImageF32)) depth = CV_32F;
+  if (depth < 0) {
+    throw py::type_error(std::string(name) + ": expected dtype " + DepthNames(spec.depths) + ", got " +
                          std::string(py::str(dt)));
   }
   const py::ssize_t channels = a.ndim() == 3 ? a.shape(2) : 1;
-  if (!(a.ndim() == 2 || (a.ndim() == 3 && (channels == 1 || channels == 3 || channels == 4)))) {
-    throw py::value_error(std::string(name) + ": expected shape (H, W) or (H, W, C) with C in 1, 3, 4, got " +
-                          ShapeOf(a));
+  const bool shape_ok = (a.ndim() == 2 && (spec.channels & kOneChannel)) ||
+                        (a.ndim() == 3 && channels >= 1 && channels <= 4 && (spec.channels & (1u << channels)));
+  if (!shape_ok) {
+    throw py::value_error(std::string(name) + ": expected shape " + ShapeNames(spec.channels) + ", got " + ShapeOf(a));
   }
   if (a.shape(0) < 1 || a.shape(1) < 1) throw py::value_error(std::string(name) + ": image is empty " + ShapeOf(a));
+  if (!py::cast<bool>(dt.attr("isnative"))) a = a.attr("astype")(dt.attr("newbyteorder")("="));  // documented copy
   const py::ssize_t item = a.itemsize();
   const bool rows_contiguous = a.strides(1) == item * channels && (a.ndim() == 2 || a.strides(2) == item) &&
                                a.strides(0) >= a.shape(1) * item * channels && a.strides(0) % item == 0;

@@ -14,6 +14,9 @@ namespace stereorig::py_bindings {
 namespace py = pybind11;
 using DoubleArray = py::array_t<double, py::array::c_style>;
 
+// "(480, 640, 3)", "(5,)": an array's shape for error messages.
+std::string ShapeOf(const py::array& a);
+
 // (N, k) points or one (k,) point, any real dtype, as a C-contiguous float64 array (copied when it is not
 // one already). `single` tells whether a (k,) vector was given, so results can keep that shape.
 DoubleArray AsPoints(py::handle obj, const char* name, int k, bool* single = nullptr);
@@ -29,10 +32,20 @@ Eigen::Vector3d AsVector3(py::handle obj, const char* name);
 // (width, height) with positive ints.
 cv::Size AsSize(py::handle obj, const char* name);
 
-// An H x W or H x W x C (C = 1, 3, 4) uint8 / uint16 / float32 image as a cv::Mat header over the
-// numpy buffer (no copy) when each row is contiguous; other layouts are copied first.
+// What an image argument may hold: a set of element types and a set of channel counts.
+enum ImageDepths : unsigned { kImageU8 = 1u << 0, kImageU16 = 1u << 1, kImageF32 = 1u << 2 };
+struct ImageSpec {
+  unsigned depths = kImageU8 | kImageU16 | kImageF32;
+  unsigned channels = (1u << 1) | (1u << 3) | (1u << 4);  // bit c set: c channels allowed
+};
+constexpr unsigned kOneChannel = 1u << 1;
+
+// An (H, W) or (H, W, C) image as a cv::Mat header over the numpy buffer (no copy) when each row is
+// contiguous; other layouts and non-native byte orders are copied first. The one conversion of every image
+// argument: None or a non-array is a TypeError, a dtype outside spec.depths a TypeError, a shape outside
+// spec.channels or an empty image a ValueError, each naming the argument.
 // The returned Mat borrows the memory of `keep_alive`, which the caller must hold while it is used.
-cv::Mat AsImage(py::handle obj, const char* name, py::object* keep_alive);
+cv::Mat AsImage(py::handle obj, const char* name, py::object* keep_alive, ImageSpec spec = {});
 // Eigen matrices and vectors as new float64 numpy arrays (copies: Eigen results are temporaries).
 py::array_t<double> ToNumpy(const Eigen::MatrixXd& m);
 py::array_t<double> ToNumpyVector(const Eigen::VectorXd& v);

@@ -103,7 +103,8 @@ Models: ``pinhole`` (no distortion), ``plumb_bob`` (k1 k2 p1 p2 k3, OpenCV/ROS o
                              [&](const double* in, std::size_t n, double* out) { c.ProjectMany(in, n, out); });
           },
           py::arg("points"),
-          "Pixels (N, 2) of camera-frame points (N, 3). Points with z <= 0 give NaN. Input is copied to float64 "
+          "Pixels (N, 2) of camera-frame points (N, 3). Points with z <= 0 or a NaN or infinite coordinate give NaN. "
+          "Input is copied to float64 "
           "when it is not C-contiguous float64 already.")
       .def(
           "project_jacobians",

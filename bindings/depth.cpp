@@ -19,12 +19,6 @@ namespace {
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 using ByteArray = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>;
 
-std::string Shape(const py::array& a) {
-  std::string s = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-  return s + (a.ndim() == 1 ? ",)" : ")");
-}
-
 py::array Ensure(py::handle obj, const char* name, const char* expected) {
   if (obj.is_none()) throw py::type_error(std::string(name) + ": expected " + expected + ", got None");
   py::array a;
@@ -36,35 +30,16 @@ py::array Ensure(py::handle obj, const char* name, const char* expected) {
   return a;
 }
 
-// True when every row is contiguous (elements packed, rows any stride that is a multiple of the element).
-bool RowsContiguous(const py::array& a, py::ssize_t elements_per_pixel) {
-  const py::ssize_t item = a.itemsize();
-  if (a.ndim() >= 2 && a.strides(1) != item * elements_per_pixel) return false;
-  if (a.ndim() == 3 && a.strides(2) != item) return false;
-  return a.strides(0) >= a.shape(1) * item * elements_per_pixel && a.strides(0) % item == 0;
-}
-
-// A depth image: (H, W) uint16 (units of depth_scale metres, 0 = none) or float32 metres. Read in place when
-// its rows are contiguous, else copied into *keep.
+// A depth image: (H, W) or (H, W, 1) uint16 (units of depth_scale metres, 0 = none) or float32 metres. Read in
+// place when its rows are contiguous, else copied into *keep.
 DepthView AsDepth(py::handle obj, double depth_scale, py::object* keep) {
-  py::array a = Ensure(obj, "depth", "a numpy depth image");
-  const bool u16 = a.dtype().is(py::dtype::of<std::uint16_t>());
-  if (!u16 && !a.dtype().is(py::dtype::of<float>())) {
-    throw py::type_error("depth: expected dtype uint16 (millimetres) or float32 (metres), got " +
-                         std::string(py::str(a.dtype())));
-  }
-  if (a.ndim() == 3 && a.shape(2) == 1) a = a[py::make_tuple(py::ellipsis(), 0)];
-  if (a.ndim() != 2 || a.shape(0) < 1 || a.shape(1) < 1) {
-    throw py::value_error("depth: expected shape (H, W), got " + Shape(a));
-  }
-  if (!RowsContiguous(a, 1)) a = py::array::ensure(a, py::array::c_style);
-  *keep = a;
+  const cv::Mat m = AsImage(obj, "depth", keep, {kImageU16 | kImageF32, kOneChannel});
   DepthView v;
-  v.data = a.data();
-  v.width = static_cast<int>(a.shape(1));
-  v.height = static_cast<int>(a.shape(0));
-  v.stride = static_cast<std::size_t>(a.strides(0));
-  v.encoding = u16 ? DepthEncoding::kUint16 : DepthEncoding::kFloat32;
+  v.data = m.data;
+  v.width = m.cols;
+  v.height = m.rows;
+  v.stride = m.step[0];
+  v.encoding = m.depth() == CV_16U ? DepthEncoding::kUint16 : DepthEncoding::kFloat32;
   v.metres_per_unit = depth_scale;
   RequireValidDepth(v, "depth");
   return v;
@@ -72,19 +47,8 @@ DepthView AsDepth(py::handle obj, double depth_scale, py::object* keep) {
 
 // An 8-bit (H, W) or (H, W, C) image, C in 1, 3, 4.
 ColorView AsColor(py::handle obj, const char* name, py::object* keep) {
-  py::array a = Ensure(obj, name, "a numpy uint8 image");
-  if (!a.dtype().is(py::dtype::of<std::uint8_t>())) {
-    throw py::type_error(std::string(name) + ": expected dtype uint8, got " + std::string(py::str(a.dtype())));
-  }
-  const py::ssize_t c = a.ndim() == 3 ? a.shape(2) : 1;
-  if (!(a.ndim() == 2 || (a.ndim() == 3 && (c == 1 || c == 3 || c == 4))) || a.shape(0) < 1 || a.shape(1) < 1) {
-    throw py::value_error(std::string(name) + ": expected shape (H, W) or (H, W, C) with C in 1, 3, 4, got " +
-                          Shape(a));
-  }
-  if (!RowsContiguous(a, c)) a = py::array::ensure(a, py::array::c_style);
-  *keep = a;
-  return {static_cast<const std::uint8_t*>(a.data()), static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)),
-          static_cast<int>(c), static_cast<std::size_t>(a.strides(0))};
+  const cv::Mat m = AsImage(obj, name, keep, {kImageU8, ImageSpec{}.channels});
+  return {m.data, m.cols, m.rows, m.channels(), m.step[0]};
 }
 
 // Points (N, 3) or (H, W, 3) of any real dtype as C-contiguous float32 (a copy unless they already are).
@@ -95,7 +59,7 @@ FloatArray AsCloudPoints(py::handle obj, std::size_t* width, std::size_t* height
     throw py::type_error("points: expected a real numeric dtype, got " + std::string(py::str(a.dtype())));
   }
   if (!((a.ndim() == 2 || a.ndim() == 3) && a.shape(a.ndim() - 1) == 3)) {
-    throw py::value_error("points: expected shape (N, 3) or (H, W, 3), got " + Shape(a));
+    throw py::value_error("points: expected shape (N, 3) or (H, W, 3), got " + ShapeOf(a));
   }
   *height = a.ndim() == 3 ? static_cast<std::size_t>(a.shape(0)) : 1;
   *width = static_cast<std::size_t>(a.ndim() == 3 ? a.shape(1) : a.shape(0));
@@ -112,8 +76,8 @@ py::array AsPerPoint(py::handle obj, const char* name, const py::array& points, 
   bool same = a.ndim() == points.ndim();
   for (py::ssize_t i = 0; same && i < a.ndim(); ++i) same = a.shape(i) == points.shape(i);
   if (!same)
-    throw py::value_error(std::string(name) + ": expected shape " + Shape(points) + " to match points, got " +
-                          Shape(a));
+    throw py::value_error(std::string(name) + ": expected shape " + ShapeOf(points) + " to match points, got " +
+                          ShapeOf(a));
   if (bytes) return ByteArray::ensure(a);
   return FloatArray::ensure(a);
 }
@@ -256,7 +220,7 @@ have NaN rays (and so NaN points).
       [](py::handle points, double max_jump) {
         std::size_t w, h;
         FloatArray p = AsCloudPoints(points, &w, &h);
-        if (p.ndim() != 3) throw py::value_error("points: expected an organized (H, W, 3) cloud, got " + Shape(p));
+        if (p.ndim() != 3) throw py::value_error("points: expected an organized (H, W, 3) cloud, got " + ShapeOf(p));
         FloatArray out({py::ssize_t(h), py::ssize_t(w), py::ssize_t(3)});
         {
           py::gil_scoped_release release;

@@ -53,7 +53,7 @@ void init_depth_calibration(py::module_& m) {
       "ir_to_8bit",
       [](py::handle ir, double low_percent, double high_percent) {
         py::object keep;
-        const cv::Mat image = AsImage(ir, "ir", &keep);
+        const cv::Mat image = AsImage(ir, "ir", &keep, {kImageU8 | kImageU16 | kImageF32, kOneChannel});
         cv::Mat out;
         {
           py::gil_scoped_release release;

@@ -26,20 +26,7 @@ Rigid3d PoseOrIdentity(py::handle pose, const char* name) {
   }
 }
 
-// A single-channel uint8/uint16 image read in place when rows are contiguous; TypeError for other dtypes.
-cv::Mat AsIrImage(py::handle obj, const char* name, py::object* keep) {
-  py::array a;
-  try {
-    a = py::array::ensure(obj);
-  } catch (const py::error_already_set&) {
-  }
-  if (!a || obj.is_none()) throw py::type_error(std::string(name) + ": expected a numpy (H, W) uint8 or uint16 image");
-  if (!a.dtype().is(py::dtype::of<uint8_t>()) && !a.dtype().is(py::dtype::of<uint16_t>()))
-    throw py::type_error(std::string(name) + ": expected dtype uint8 or uint16, got " +
-                         std::string(py::str(a.dtype())));
-  if (a.ndim() != 2) throw py::value_error(std::string(name) + ": expected a single-channel (H, W) image");
-  return AsImage(a, name, keep);
-}
+constexpr ImageSpec kIrImage{kImageU8 | kImageU16, kOneChannel};
 
 SpeckleRenderOptions RenderOptions(int supersampling, double pattern_level, double ambient, double blur_sigma,
                                    bool falloff, double falloff_distance, double electrons_per_dn, double read_noise,
@@ -99,8 +86,8 @@ SpeckleDecodeOptions DecodeOptions(const std::string& method, double z_min, doub
 
 py::object DecodeWith(const SpeckleDecoder& decoder, py::handle ir, py::handle reference, bool return_disparity) {
   py::object keep_i, keep_r;
-  const cv::Mat i = AsIrImage(ir, "ir", &keep_i);
-  const cv::Mat r = AsIrImage(reference, "reference", &keep_r);
+  const cv::Mat i = AsImage(ir, "ir", &keep_i, kIrImage);
+  const cv::Mat r = AsImage(reference, "reference", &keep_r, kIrImage);
   cv::Mat depth, disparity;
   {
     py::gil_scoped_release release;

@@ -9,30 +9,14 @@
 namespace stereorig::py_bindings {
 namespace {
 
-// A uint8/uint16 (H, W) or (H, W, C) image, read in place when its rows are contiguous (else copied).
-// Any other dtype is a ValueError naming the argument (the matchers take integer intensities only).
-cv::Mat AsStereoImage(py::handle obj, const char* name, py::object* keep) {
-  py::array a;
-  try {
-    a = py::array::ensure(obj);
-  } catch (const py::error_already_set&) {
-  }
-  if (!a || obj.is_none())
-    throw py::value_error(std::string(name) + ": expected a numpy image array (uint8 or uint16)");
-  const auto dt = a.dtype();
-  if (!dt.is(py::dtype::of<uint8_t>()) && !dt.is(py::dtype::of<uint16_t>()))
-    throw py::value_error(std::string(name) + ": expected dtype uint8 or uint16, got " + std::string(py::str(dt)));
-  if (a.ndim() == 3 && a.shape(2) != 1 && a.shape(2) != 3)
-    throw py::value_error(std::string(name) + ": expected a grey (H, W) or colour (H, W, 3) image, got " +
-                          std::to_string(a.shape(2)) + " channels");
-  return AsImage(a, name, keep);
-}
+// The matchers take integer intensities only: grey (H, W) or colour (H, W, 3), uint8 or uint16.
+constexpr ImageSpec kStereoImage{kImageU8 | kImageU16, kOneChannel | (1u << 3)};
 
 py::object Run(const std::function<StereoResult(const cv::Mat&, const cv::Mat&, int)>& compute, py::handle left,
                py::handle right, bool return_confidence) {
   py::object keep_l, keep_r;
-  const cv::Mat l = AsStereoImage(left, "left", &keep_l);
-  const cv::Mat r = AsStereoImage(right, "right", &keep_r);
+  const cv::Mat l = AsImage(left, "left", &keep_l, kStereoImage);
+  const cv::Mat r = AsImage(right, "right", &keep_r, kStereoImage);
   StereoResult result;
   {
     py::gil_scoped_release release;

@@ -142,17 +142,17 @@ def test_bad_parameters_name_the_argument(kwargs: Dict[str, Any], name: str) -> 
 def test_bad_images_name_the_argument() -> None:
     m = stereorig.StereoSGM(num_disparities=16)
     a = np.zeros((40, 60), np.uint8)
-    cases = [
-        ((a.astype(np.float32), a), "left"),
-        ((a, a.astype(np.float64)), "right"),
-        ((a, np.zeros((40, 61), np.uint8)), "right"),
-        ((a, a.astype(np.uint16)), "right"),
-        ((np.zeros((40, 60, 4), np.uint8), np.zeros((40, 60, 4), np.uint8)), "left"),
-        (("left.png", a), "left"),
-        ((np.zeros((5, 60), np.uint8), np.zeros((5, 60), np.uint8)), "census"),  # 9x7 window on 5 rows
+    cases = [  # a dtype the matchers do not take is a TypeError, as for every image argument
+        ((a.astype(np.float32), a), "left", TypeError),
+        ((a, a.astype(np.float64)), "right", TypeError),
+        ((a, np.zeros((40, 61), np.uint8)), "right", ValueError),
+        ((a, a.astype(np.uint16)), "right", ValueError),
+        ((np.zeros((40, 60, 4), np.uint8), np.zeros((40, 60, 4), np.uint8)), "left", ValueError),
+        (("left.png", a), "left", TypeError),
+        ((np.zeros((5, 60), np.uint8), np.zeros((5, 60), np.uint8)), "census", ValueError),  # 9x7 window, 5 rows
     ]
-    for (left, right), name in cases:
-        with pytest.raises(ValueError, match=f"^{name}:"):
+    for (left, right), name, error in cases:
+        with pytest.raises(error, match=f"^{name}:"):
             m.compute(left, right)
     with pytest.raises(stereorig.InvalidArgumentError, match="^min_disparity:"):
         stereorig.StereoSGM(min_disparity=100).compute(a, a)

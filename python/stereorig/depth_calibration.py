@@ -46,10 +46,7 @@ def ir_to_8bit(ir: Any, low_percent: float = 0.5, high_percent: float = 99.5) ->
     """A one-channel uint8 / uint16 / float32 IR image stretched to uint8: the ``low_percent`` and ``high_percent``
     percentiles of its values map to 0 and 255, values beyond them clip. Read in place (no copy when rows are
     contiguous), a new uint8 image out; the GIL is released."""
-    a = np.asarray(ir) if not isinstance(ir, np.ndarray) else ir
-    if a.ndim != 2 and not (a.ndim == 3 and a.shape[2] == 1):
-        raise ValueError(f"ir: expected a one-channel (H, W) image, got shape {a.shape}")
-    out: npt.NDArray[np.uint8] = _core.ir_to_8bit(a, float(low_percent), float(high_percent))
+    out: npt.NDArray[np.uint8] = _core.ir_to_8bit(ir, float(low_percent), float(high_percent))
     return out
 
 

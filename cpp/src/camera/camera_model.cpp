@@ -205,18 +205,25 @@ void CameraModel::set_projection(const Matrix34d& P) {
   projection_ = P;
 }
 
+namespace {
+// A point with a NaN or infinite coordinate, or whose pixel overflows, is not imaged: no inf pixels out.
+template <typename Model>
+bool ImageOf(const double* params, const double* p, double* uv) {
+  if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) return false;
+  return ImgFromCam<Model>(params, p, uv) && std::isfinite(uv[0]) && std::isfinite(uv[1]);
+}
+}  // namespace
+
 bool CameraModel::Project(const Eigen::Vector3d& p_cam, Eigen::Vector2d* uv) const {
-  return DispatchModel(
-      model_, [&](auto model) { return ImgFromCam<decltype(model)>(params_.data(), p_cam.data(), uv->data()); });
+  return DispatchModel(model_,
+                       [&](auto model) { return ImageOf<decltype(model)>(params_.data(), p_cam.data(), uv->data()); });
 }
 
 void CameraModel::ProjectMany(const double* points, std::size_t n, double* pixels) const {
   DispatchModel(model_, [&](auto model) {
     using Model = decltype(model);
     for (std::size_t i = 0; i < n; ++i) {
-      if (!ImgFromCam<Model>(params_.data(), points + 3 * i, pixels + 2 * i)) {
-        pixels[2 * i] = pixels[2 * i + 1] = kNaN;
-      }
+      if (!ImageOf<Model>(params_.data(), points + 3 * i, pixels + 2 * i)) pixels[2 * i] = pixels[2 * i + 1] = kNaN;
     }
     return 0;
   });
@@ -227,12 +234,13 @@ bool CameraModel::ProjectJacobians(const Eigen::Vector3d& p_cam, Eigen::Vector2d
   // One dual number carries the derivatives for 3 point coordinates + up to kMaxParams parameters.
   constexpr int kMaxDerivs = 3 + kMaxParams;
   using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<double, kMaxDerivs, 1>>;
+  if (!p_cam.allFinite()) return false;
   const int np = num_params();
   Dual p[3], params[kMaxParams], out[2];
   for (int i = 0; i < 3; ++i) p[i] = Dual(p_cam[i], kMaxDerivs, i);
   for (int i = 0; i < np; ++i) params[i] = Dual(params_[i], kMaxDerivs, 3 + i);
   const bool ok = DispatchModel(model_, [&](auto model) { return ImgFromCam<decltype(model)>(params, p, out); });
-  if (!ok) return false;
+  if (!ok || !std::isfinite(out[0].value()) || !std::isfinite(out[1].value())) return false;
   if (uv) *uv = Eigen::Vector2d(out[0].value(), out[1].value());
   for (int r = 0; r < 2; ++r) {
     if (d_point) d_point->row(r) = out[r].derivatives().template head<3>().transpose();

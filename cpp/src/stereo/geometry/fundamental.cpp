@@ -20,11 +20,11 @@ void CheckFinite(const Eigen::MatrixXd& m, const char* argument) {
 }
 
 void CheckMatches(const Points2d& left, const Points2d& right, std::size_t min_matches, const char* what) {
-  Require(left.size() == right.size(), "right",
-          "as many points as left (" + std::to_string(left.size()) + "), got " + std::to_string(right.size()));
+  Require(left.size() == right.size(), "right_points",
+          "as many points as left_points (" + std::to_string(left.size()) + "), got " + std::to_string(right.size()));
   for (std::size_t i = 0; i < left.size(); ++i) {
-    if (!left[i].allFinite()) Require(false, "left", "finite points; point " + std::to_string(i) + " is not");
-    if (!right[i].allFinite()) Require(false, "right", "finite points; point " + std::to_string(i) + " is not");
+    if (!left[i].allFinite()) Require(false, "left_points", "finite points; point " + std::to_string(i) + " is not");
+    if (!right[i].allFinite()) Require(false, "right_points", "finite points; point " + std::to_string(i) + " is not");
   }
   if (left.size() < min_matches)
     throw CalibrationError(std::string(what) + ": needs at least " + std::to_string(min_matches) + " matches, got " +
@@ -213,7 +213,7 @@ Eigen::Matrix3d FundamentalEightPoint(const Points2d& left, const Points2d& righ
 
 std::vector<Eigen::Matrix3d> FundamentalSevenPoint(const Points2d& left, const Points2d& right) {
   geometry::CheckMatches(left, right, 7, "FundamentalSevenPoint");
-  Require(left.size() == 7, "left", "exactly 7 matches, got " + std::to_string(left.size()));
+  Require(left.size() == 7, "left_points", "exactly 7 matches, got " + std::to_string(left.size()));
   Eigen::Matrix3d T1, T2;
   geometry::NormalizeBoth(left, right, &T1, &T2);
   std::vector<Eigen::Matrix3d> out;
