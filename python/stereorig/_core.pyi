@@ -52,7 +52,7 @@ class CameraModel:
         """
     def project(self, points: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
         """
-        Pixels (N, 2) of camera-frame points (N, 3). Points with z <= 0 give NaN. Input is copied to float64 when it is not C-contiguous float64 already.
+        Pixels (N, 2) of camera-frame points (N, 3). Points with z <= 0 or a NaN or infinite coordinate give NaN. Input is copied to float64 when it is not C-contiguous float64 already.
         """
     def project_jacobians(self, points: typing.Any) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
         """
