@@ -1,6 +1,9 @@
 // Python bindings of calibration targets and corner detection (calib layer).
 #include <pybind11/stl.h>
 
+#include <charconv>
+#include <string>
+
 #include "arrays.h"
 #include "modules.h"
 #include "stereorig/calib/board_plane_refine.h"
@@ -53,7 +56,20 @@ void init_calib_detect(py::module_& m) {
       .def(
           "object_points_of",
           [](const Target& t, const std::vector<int>& ids) { return Points3ToNumpy(t.ObjectPoints(ids)); },
-          py::arg("ids"));
+          py::arg("ids"))
+      .def("__repr__", [](const Target& t) {
+        const auto shortest = [](double v) {  // the shortest text that reads back as v (0.025, not 0.0250...01)
+          char buffer[32];
+          const auto end = std::to_chars(buffer, buffer + sizeof buffer, v).ptr;
+          return std::string(buffer, end);
+        };
+        if (t.kind == TargetKind::kChessboard) {
+          return "Chessboard(" + std::to_string(t.cols) + ", " + std::to_string(t.rows) + ", " + shortest(t.square) +
+                 ")";
+        }
+        return "Charuco(" + std::to_string(t.squares_x) + ", " + std::to_string(t.squares_y) + ", " +
+               shortest(t.square) + ", " + shortest(t.marker) + ", '" + t.dictionary + "')";
+      });
 
   py::class_<Detection>(m, "Detection",
                         "Corners of one image: .points (N, 2) px, .ids into the target's object points.")

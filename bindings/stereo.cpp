@@ -162,7 +162,13 @@ fill). A baseline and a matcher for very small CPUs.
                        return_confidence);
           },
           py::arg("left"), py::arg("right"), py::arg("return_confidence") = false, kComputeDoc)
-      .def_property_readonly("block_size", [](const StereoBlockMatcher& s) { return s.options().block_size; });
+      .def_property_readonly("block_size", [](const StereoBlockMatcher& s) { return s.options().block_size; })
+      .def("__repr__", [](const StereoBlockMatcher& s) {
+        const auto& o = s.options();
+        return "StereoBlockMatcher(min_disparity=" + std::to_string(o.min_disparity) +
+               ", num_disparities=" + std::to_string(o.num_disparities) +
+               ", block_size=" + std::to_string(o.block_size) + ", fill=" + (o.fill ? "True" : "False") + ")";
+      });
   AddMatchProperties<decltype(bm), StereoBlockOptions>(bm);
 
   m.def("stereo_simd_targets", &StereoSimdTargets,

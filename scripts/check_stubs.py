@@ -6,6 +6,7 @@ Regenerates the stub of the built extension with pybind11-stubgen and compares i
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -30,6 +31,7 @@ def generate() -> str:
             ],
             check=True,
             cwd=tempfile.gettempdir(),
+            env={**os.environ, "STEREORIG_STUBGEN": "1"},  # the raw bindings, whose signatures pybind11 prints
         )
         return fix_up((Path(out) / "stereorig" / "_core.pyi").read_text())
 

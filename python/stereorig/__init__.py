@@ -6,6 +6,8 @@ Poses are named by frames: ``b_from_a`` maps points of frame a into frame b (``c
 
 from __future__ import annotations
 
+# First, before any name is taken from _core: wraps its functions for one-line argument errors.
+from stereorig import _arguments  # noqa: F401
 from stereorig._core import (
     CalibrationError,
     CameraModel,

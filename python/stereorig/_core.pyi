@@ -298,6 +298,8 @@ class Target:
     @staticmethod
     def chessboard(cols: typing.SupportsInt | typing.SupportsIndex, rows: typing.SupportsInt | typing.SupportsIndex, square: typing.SupportsFloat | typing.SupportsIndex) -> Target:
         ...
+    def __repr__(self) -> str:
+        ...
     def object_points_of(self, ids: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> numpy.typing.NDArray[numpy.float64]:
         ...
     @property
@@ -561,6 +563,8 @@ class StereoBlockMatcher:
     fill). A baseline and a matcher for very small CPUs.
     """
     def __init__(self, min_disparity: typing.SupportsInt | typing.SupportsIndex = 0, num_disparities: typing.SupportsInt | typing.SupportsIndex = 64, block_size: typing.SupportsInt | typing.SupportsIndex = 9, uniqueness: typing.SupportsFloat | typing.SupportsIndex = 0.05, lr_check: typing.SupportsFloat | typing.SupportsIndex = 1.0, subpixel: bool = True, speckle_size: typing.SupportsInt | typing.SupportsIndex = 100, speckle_range: typing.SupportsFloat | typing.SupportsIndex = 1.0, fill: bool = True, num_threads: typing.SupportsInt | typing.SupportsIndex = 0, simd: str = 'auto') -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def compute(self, left: typing.Any, right: typing.Any, return_confidence: bool = False) -> typing.Any:
         """

@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from stereorig import _core
+from stereorig._arguments import real
 from stereorig._core import CameraModel, Rigid3
 
 FloatArray = npt.NDArray[np.float64]
@@ -190,7 +191,7 @@ def calibrate_camera(
     if isinstance(fixed, str):
         fixed = [fixed]
     loss, scale = parse_robust(robust)
-    k = 0.0 if reject_outliers is None else float(reject_outliers)
+    k = 0.0 if reject_outliers is None else real(reject_outliers, "reject_outliers")
     if reject_outliers is not None and not k > 0:
         raise ValueError(f"reject_outliers: expected a positive number of sigmas, got {reject_outliers!r}")
     raw = _core.calibrate_camera(

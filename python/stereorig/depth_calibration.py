@@ -46,7 +46,7 @@ def ir_to_8bit(ir: Any, low_percent: float = 0.5, high_percent: float = 99.5) ->
     """A one-channel uint8 / uint16 / float32 IR image stretched to uint8: the ``low_percent`` and ``high_percent``
     percentiles of its values map to 0 and 255, values beyond them clip. Read in place (no copy when rows are
     contiguous), a new uint8 image out; the GIL is released."""
-    out: npt.NDArray[np.uint8] = _core.ir_to_8bit(ir, float(low_percent), float(high_percent))
+    out: npt.NDArray[np.uint8] = _core.ir_to_8bit(ir, low_percent, high_percent)
     return out
 
 
@@ -133,7 +133,7 @@ def fit_depth_correction(
     into C++; the GIL is released."""
     zm = np.asarray(z_measured, dtype=np.float64).ravel()
     zt = np.asarray(z_true, dtype=np.float64).ravel()
-    return DepthCorrectionFit(_core.fit_depth_correction(zm, zt, _degree(degree), float(reject_sigma)))
+    return DepthCorrectionFit(_core.fit_depth_correction(zm, zt, _degree(degree), reject_sigma))
 
 
 def board_region(board: Any, border: float = 0.0) -> Tuple[float, float, float, float]:
@@ -176,7 +176,7 @@ def fit_depth_correction_from_planes(
         regions = [board_region(board)] * len(depth_images)
     return DepthCorrectionFit(
         _core.fit_depth_correction_from_planes(
-            list(depth_images), poses, list(regions), ir_camera, depth_offset, _degree(degree), float(reject_sigma)
+            list(depth_images), poses, list(regions), ir_camera, depth_offset, _degree(degree), reject_sigma
         )
     )
 

@@ -6,39 +6,33 @@ Corner ids are shared by every target kind: ``id = r * cols + c`` over the inner
 
 from __future__ import annotations
 
-import operator
 from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 from stereorig import _core
+from stereorig._arguments import integer, real
 from stereorig._core import Detection, Target
 
 FloatArray = npt.NDArray[np.float64]
 
 
-def _count(value: object, name: str, lo: int, hi: int) -> int:
-    """``value`` as an int in [lo, hi] (numpy integers too); ValueError/TypeError naming ``name`` otherwise."""
-    if isinstance(value, bool) or not hasattr(value, "__index__"):
-        raise TypeError(f"{name}: expected an integer, got {type(value).__name__}")
-    number = operator.index(value)
-    if not lo <= number <= hi:
-        raise ValueError(f"{name}: expected {lo} to {hi}, got {number}")
-    return number
-
-
 def Chessboard(cols: int, rows: int, square: float = 1.0) -> Target:
     """A chessboard with ``cols`` x ``rows`` INNER corners (OpenCV's and ROS's ``--size 9x6``), squares of
     ``square`` metres."""
-    return Target.chessboard(_count(cols, "cols", 3, 1000), _count(rows, "rows", 3, 1000), square)
+    return Target.chessboard(integer(cols, "cols", 3, 1000), integer(rows, "rows", 3, 1000), real(square, "square"))
 
 
 def Charuco(squares_x: int, squares_y: int, square: float, marker: float, dictionary: str = "DICT_4X4_50") -> Target:
     """A ChArUco board of ``squares_x`` x ``squares_y`` SQUARES (OpenCV's CharucoBoard convention; its inner
     corner grid is one smaller each way), square and marker sides in metres, an OpenCV aruco dictionary name."""
     return Target.charuco(
-        _count(squares_x, "squares_x", 3, 1001), _count(squares_y, "squares_y", 3, 1001), square, marker, dictionary
+        integer(squares_x, "squares_x", 3, 1001),
+        integer(squares_y, "squares_y", 3, 1001),
+        real(square, "square"),
+        real(marker, "marker"),
+        dictionary,
     )
 
 
