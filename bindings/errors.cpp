@@ -1,5 +1,7 @@
 #include "errors.h"
 
+#include <new>
+
 #include <opencv2/core.hpp>
 
 #include "stereorig/core/error.h"
@@ -71,6 +73,8 @@ void init_errors(py::module_& m) {
       PyErr_SetString(device_error, e.what());
     } catch (const Error& e) {
       PyErr_SetString(error, e.what());
+    } catch (const std::bad_alloc&) {
+      PyErr_SetString(PyExc_MemoryError, "out of memory: the call needed more memory than this process may allocate");
     } catch (const cv::Exception& e) {
       if (e.code == cv::Error::StsNoMem) {  // OpenCV's allocator: a MemoryError, as Python's own
         PyErr_SetString(PyExc_MemoryError, ("out of memory: " + e.err).c_str());

@@ -80,9 +80,10 @@ auto Guarded(const std::string& path, F&& f) -> decltype(f()) {
   } catch (const YAML::Exception& e) {
     Fail(path, "", std::string("YAML error: ") + e.what());
   } catch (const cv::Exception& e) {
+    if (e.code == cv::Error::StsNoMem) throw;  // out of memory is a MemoryError, not a fault of the file
     Fail(path, "", "OpenCV FileStorage error: " + e.err);
   } catch (const std::bad_alloc&) {
-    Fail(path, "", "out of memory");
+    throw;
   } catch (const std::exception& e) {
     Fail(path, "", e.what());
   } catch (...) {
