@@ -243,7 +243,7 @@ def test_a_missing_topic_names_the_bag_topics(
         capsys, "calibrate", *BOARD, "--bag", rig_bag, "--topic", "/cam/image_raw", "-o", tmp_path / "c.yaml"
     )
     assert status == 1 and len(err.splitlines()) == 1
-    assert "--topic: topic '/cam/image_raw' is not in" in err
+    assert f"--topic: {rig_bag}: no topic '/cam/image_raw'" in err
     assert f"{LEFT} (sensor_msgs/Image, 12 messages), {RIGHT} (sensor_msgs/Image, 12 messages)" in err
     status, _, err = run_cli(
         capsys,
@@ -260,7 +260,7 @@ def test_a_missing_topic_names_the_bag_topics(
     )
     assert (
         status == 1
-        and "--right-topic: topic '/rig/status'" in err
+        and f"--right-topic: {rig_bag}: topic '/rig/status'" in err
         and "holds std_msgs/String, expected sensor_msgs/Image" in err
     )
     status, _, err = run_cli(capsys, "calibrate", *BOARD, "--bag", rig_bag, "-o", tmp_path / "c.yaml")

@@ -229,6 +229,7 @@ def test_record_bag(mono: tuple[Path, Path, list[Any]], tmp_path: Path) -> None:
     bag_path = tmp_path / "out.bag"
     proc = run_cli("record", f"playback://{recording}", "--bag", bag_path, "--calibration", calibration)
     assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.bag"]  # written as out.bag.active, then renamed
     with rosbag.Bag(str(bag_path)) as bag:
         assert bag.get_type_and_topic_info().topics.keys() == {"/camera/image_raw", "/camera/camera_info"}
         messages = list(bag.read_messages())

@@ -75,8 +75,13 @@ class Bag:
         self.path = path
         try:
             self._bag = rosbag.Bag(path, "r")
-        except (rosbag.ROSBagException, OSError) as error:
-            raise BagError(f"{path}: not a readable ROS 1 bag ({error})") from None
+        except rosbag.ROSBagUnindexedException:
+            raise BagError(
+                f"{path}: not a readable ROS 1 bag (its index is missing: a recording that was cut off; "
+                f"`rosbag reindex {path}` recovers what it holds)"
+            ) from None
+        except Exception as error:  # ROSBagException, OSError, and struct/decode errors of a damaged header
+            raise BagError(f"{path}: not a readable ROS 1 bag ({type(error).__name__}: {error})") from None
         info = self._bag.get_type_and_topic_info().topics
         self.topics = {name: (str(t.msg_type), int(t.message_count)) for name, t in info.items()}
 
@@ -94,18 +99,32 @@ class Bag:
     def check_image_topic(self, topic: str) -> None:
         """BagError naming the bag's topics when ``topic`` is missing or holds no sensor_msgs/Image."""
         if topic not in self.topics:
-            raise BagError(f"topic {topic!r} is not in {self.path}; its topics: {self.describe_topics()}")
+            raise BagError(f"{self.path}: no topic {topic!r}; its topics: {self.describe_topics()}")
         kind = self.topics[topic][0]
         if kind != IMAGE_TYPE:
             raise BagError(
-                f"topic {topic!r} in {self.path} holds {kind}, expected {IMAGE_TYPE}; its topics: "
+                f"{self.path}: topic {topic!r} holds {kind}, expected {IMAGE_TYPE}; its topics: "
                 f"{self.describe_topics()}"
             )
 
     def _messages(self, topics: List[str]) -> Iterator[tuple[str, int, Any]]:
-        """(topic, stamp ns, message) in recording order."""
-        for topic, msg, recorded in self._bag.read_messages(topics=topics):
+        """(topic, stamp ns, message) in recording order. A bag cut or damaged after its header fails here, as
+        a BagError naming the file, the topic and the last frame read."""
+        last = "before its first frame"
+        messages = self._bag.read_messages(topics=topics)
+        while True:
+            try:
+                item = next(messages)
+            except StopIteration:
+                return
+            except Exception as error:  # rosbag's own exceptions, struct and decode errors of damaged chunks
+                raise BagError(
+                    f"{self.path}: topic {', '.join(topics)}: cannot read on {last} "
+                    f"({type(error).__name__}: {error}); `rosbag reindex` may recover a cut bag"
+                ) from None
+            topic, msg, recorded = item
             stamp = msg.header.stamp.to_nsec() or recorded.to_nsec()
+            last = f"after frame {stamp_label(topic, int(stamp))}"
             yield topic, int(stamp), msg
 
     def stamps(self, topic: str) -> List[int]:
@@ -126,12 +145,13 @@ class Bag:
             out.append(Frame(stamp, self._grey(topic, msg, stamp), stamp_label(topic, stamp)))
         return out
 
-    @staticmethod
-    def _grey(topic: str, msg: Any, stamp: int) -> npt.NDArray[np.uint8]:
+    def _grey(self, topic: str, msg: Any, stamp: int) -> npt.NDArray[np.uint8]:
+        where = f"{self.path}: topic {topic}: frame {stamp_label(topic, stamp)}"
         encoding = str(msg.encoding)
         if encoding not in READABLE:
-            raise BagError(
-                f"topic {topic!r}: frame {stamp_label(topic, stamp)} has encoding {encoding!r}, "
-                f"expected one of {READABLE}"
-            )
-        return np.array(to_gray8(image_to_numpy(msg), encoding))  # a copy: the message's bytes can go
+            raise BagError(f"{where} has encoding {encoding!r}, expected one of {READABLE}")
+        try:
+            image = image_to_numpy(msg)
+        except ValueError as error:  # a message whose size, step or data disagree
+            raise BagError(f"{where}: {error}") from None
+        return np.array(to_gray8(image, encoding))  # a copy: the message's bytes can go

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <set>
 #include <thread>
+#include <utility>
 
 #include "devices/color_convert.h"
 #include "devices/frames.h"
@@ -99,6 +100,9 @@ void Openni2Device::Open() {
   const OniStatus rc = oniDeviceOpen(target, &device_);
   if (rc != ONI_STATUS_OK) {
     device_ = nullptr;
+    if (options_.playback)
+      throw DeviceError(uri_ +
+                        ": not a readable OpenNI2 recording (cut, damaged, or not an .oni file): " + OniError(rc));
     throw DeviceError(uri_ + ": cannot open the device: " + OniError(rc));
   }
   try {
@@ -337,14 +341,29 @@ void Openni2Device::StopStreamsLocked() {
 void Openni2Device::DestroyRecorderLocked() {
   if (recorder_ == nullptr) return;
   oniRecorderStop(recorder_);
-  oniRecorderDestroy(&recorder_);
+  oniRecorderDestroy(&recorder_);  // writes the file's tables and closes it
   recorder_ = nullptr;
+  if (std::unique_ptr<AtomicFile> file = std::move(recording_file_)) {
+    try {
+      file->Commit();
+    } catch (const DeviceError& e) {
+      recording_error_ = e.what();
+    }
+  }
+}
+
+void Openni2Device::RaiseRecordingErrorLocked() {
+  if (recording_error_.empty()) return;
+  const std::string message = std::move(recording_error_);
+  recording_error_.clear();
+  throw DeviceError(message);
 }
 
 void Openni2Device::Stop() {
   OniThread::Get().Call([&] {
     std::lock_guard<std::mutex> lock(control_);
     StopLocked();
+    RaiseRecordingErrorLocked();
   });
 }
 
@@ -634,9 +653,11 @@ void Openni2Device::StartRecording(const std::string& path) {
         }
       }
     } restart{this};
-    OniStatus rc = oniCreateRecorder(path.c_str(), &recorder_);
+    recording_file_ = std::make_unique<AtomicFile>(path);  // checks the folder; OpenNI2 writes the temporary
+    OniStatus rc = oniCreateRecorder(recording_file_->temp_path().c_str(), &recorder_);
     if (rc != ONI_STATUS_OK || recorder_ == nullptr) {
       recorder_ = nullptr;
+      recording_file_.reset();
       Fail("cannot record to '" + path + "'", rc);
     }
     for (const Stream& s : streams_) {
@@ -665,11 +686,13 @@ void Openni2Device::StopRecording() {
     oniRecorderStop(recorder_);
     if (!streaming_) {
       DestroyRecorderLocked();
+      RaiseRecordingErrorLocked();
       return;
     }
     StopStreamsLocked();
     DestroyRecorderLocked();
     StartStreamsLocked();
+    RaiseRecordingErrorLocked();
   });
 }
 
@@ -684,6 +707,7 @@ void Openni2Device::SettlePlayerLocked() {
 }
 
 void Openni2Device::Close() {
+  std::string recording_error;
   OniThread::Get().Call([&] {
     std::lock_guard<std::mutex> lock(control_);
     if (closed_) return;
@@ -696,8 +720,10 @@ void Openni2Device::Close() {
     if (device_ != nullptr) oniDeviceClose(device_);
     if (options_.playback) OpenRecordings().erase(oni_uri_);
     device_ = nullptr;
+    recording_error = std::exchange(recording_error_, std::string());
   });
   runtime_.reset();  // off the OpenNI2 thread; frames still referenced keep OpenNI2 alive themselves
+  if (!recording_error.empty()) throw DeviceError(recording_error);
 }
 
 void Openni2Device::Disconnected() {

@@ -21,6 +21,7 @@
 #include "devices/frame_assembler.h"
 #include "devices/openni2/openni2_runtime.h"
 #include "devices/openni2/openni2_thread.h"
+#include "stereorig/core/atomic_file.h"
 #include "stereorig/devices/device.h"
 
 namespace stereorig::devices::openni2 {
@@ -85,6 +86,7 @@ class Openni2Device final : public Device, private DeviceEvents, private FrameSo
   void StopStreamsLocked();
   void ApplyRegistrationLocked();
   void DestroyRecorderLocked();
+  void RaiseRecordingErrorLocked();
   // FrameSource, on the OpenNI2 thread.
   void Streams(std::vector<OniStreamHandle>* out) override;
   void OnFrame(std::size_t index, OniFrame* frame) override;
@@ -112,6 +114,10 @@ class Openni2Device final : public Device, private DeviceEvents, private FrameSo
   bool closed_ = false;
   std::chrono::steady_clock::time_point started_at_;
   OniRecorderHandle recorder_ = nullptr;
+  // The .oni being recorded is a temporary beside the target, renamed over it once the recorder has finished
+  // it: an existing file stays as it was until then, and a failed recording never replaces it.
+  std::unique_ptr<AtomicFile> recording_file_;
+  std::string recording_error_;  // a failed rename, raised by the next Stop / StopRecording / Close
   FrameAssembler assembler_;
 
   // The pump's state: only touched on the OpenNI2 thread.

@@ -24,8 +24,21 @@ std::weak_ptr<Runtime>& Current() {
 
 std::string OniError(OniStatus status) {
   const char* extended = oniGetExtendedError();
-  std::string text = extended ? extended : "";
-  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  // OpenNI2's text is tab-indented lines: one line, "; " between them, for a one-line error.
+  std::string text;
+  bool gap = false;
+  for (const char* c = extended ? extended : ""; *c; ++c) {
+    const bool space = *c == '\n' || *c == '\t' || *c == '\r' || *c == ' ';
+    if (space) {
+      gap = gap || *c == '\n';
+      if (!text.empty() && text.back() != ' ') text += ' ';
+      continue;
+    }
+    if (gap && !text.empty()) text.back() == ' ' ? text.replace(text.size() - 1, 1, "; ") : text += "; ";
+    gap = false;
+    text += *c;
+  }
+  while (!text.empty() && text.back() == ' ') text.pop_back();
   if (text.empty()) text = "OpenNI2 status " + std::to_string(static_cast<int>(status));
   return text;
 }
