@@ -194,6 +194,7 @@ def calibrate_camera(
     k = 0.0 if reject_outliers is None else real(reject_outliers, "reject_outliers")
     if reject_outliers is not None and not k > 0:
         raise ValueError(f"reject_outliers: expected a positive number of sigmas, got {reject_outliers!r}")
+    obj, img, view_names, duplicates = _without_duplicates(obj, img, view_names)
     raw = _core.calibrate_camera(
         obj,
         img,
@@ -210,7 +211,33 @@ def calibrate_camera(
         reject_outliers=k,
         max_iterations=max_iterations,
     )
-    return CameraCalibration(raw, obj, img, size, view_names)
+    result = CameraCalibration(raw, obj, img, size, view_names)
+    result.skipped = duplicates
+    return result
+
+
+def _without_duplicates(
+    obj: List[Any], img: List[Any], names: Optional[Sequence[str]]
+) -> Tuple[List[Any], List[Any], Optional[List[str]], List[Tuple[str, str]]]:
+    """The views less those that repeat an earlier one (the same board points, every corner within
+    DUPLICATE_PX): a copy adds no information, but would shrink the standard deviations as if it did."""
+    keep: List[int] = []
+    skipped: List[Tuple[str, str]] = []
+    for i in range(len(img)):
+        for j in keep:
+            same = obj[j].shape == obj[i].shape and np.array_equal(obj[j], obj[i])
+            if same and np.abs(img[j] - img[i]).max() < DUPLICATE_PX:
+                name = (lambda k: names[k] if names is not None and k < len(names) else f"view {k}")
+                reason = f"a duplicate of {name(j)} (every corner within {DUPLICATE_PX} px)"
+                warnings.warn(f"{name(i)}: skipped: {reason}", RuntimeWarning, stacklevel=3)
+                skipped.append((name(i), reason))
+                break
+        else:
+            keep.append(i)
+    if not skipped:
+        return obj, img, None if names is None else list(names), skipped
+    kept_names = None if names is None else [names[i] for i in keep if i < len(names)]
+    return [obj[i] for i in keep], [img[i] for i in keep], kept_names, skipped
 
 
 ProgressCallback = Callable[[int, int, str], None]

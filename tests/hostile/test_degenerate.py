@@ -118,3 +118,22 @@ def test_an_image_size_over_the_limit_is_refused_before_allocating(size: tuple[i
     cam = stereorig.CameraModel(K, size=(640, 480), model="pinhole")
     with pytest.raises(ValueError, match="size: .*at most 32768"):
         stereorig.Undistorter(cam, size=size)
+
+
+def test_near_duplicate_views_given_as_points_are_merged_with_a_warning() -> None:
+    board = stereorig.Chessboard(9, 6, 0.025)
+    found = [stereorig.detect(stereorig.imread(p, "gray"), board) for p in LEFT[:4]]
+    obj = [board.object_points_of(list(d.ids)) for d in found]
+    img = [np.asarray(d.points) for d in found]
+    nudge = np.random.default_rng(0).uniform(-0.3, 0.3, img[1].shape)  # under half a pixel: the same view
+    with pytest.warns(RuntimeWarning) as caught:
+        merged = stereorig.calibrate_camera([*obj, obj[1], obj[0]], [*img, img[1] + nudge, img[0]], (640, 480))
+    messages = sorted(str(w.message) for w in caught)
+    assert messages == [
+        "view 4: skipped: a duplicate of view 1 (every corner within 0.5 px)",
+        "view 5: skipped: a duplicate of view 0 (every corner within 0.5 px)",
+    ], messages
+    once = stereorig.calibrate_camera(obj, img, (640, 480))
+    assert merged.camera.params[0] == pytest.approx(once.camera.params[0], rel=1e-9)
+    assert merged.std["fx"] == pytest.approx(once.std["fx"], rel=1e-9)
+    assert len(merged.per_view_rms) == 4 and [name for name, _ in merged.skipped] == ["view 4", "view 5"]

@@ -9,9 +9,8 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import uuid
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable
 
 import numpy as np
 import pytest
@@ -23,16 +22,8 @@ CAMERA = stereorig.CameraModel([[500.0, 0, 320], [0, 500, 240], [0, 0, 1]], [0.1
 
 
 @pytest.fixture
-def small_disk(tmp_path: Path) -> Iterator[Path]:
-    if os.geteuid() != 0:
-        pytest.skip("mounting a tmpfs needs root (CI runs as root)")
-    mount = tmp_path / f"disk-{uuid.uuid4().hex[:8]}"
-    mount.mkdir()
-    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mount)], check=True)
-    try:
-        yield mount
-    finally:
-        subprocess.run(["umount", "-l", str(mount)], check=True)
+def disk(small_disk: Callable[[str], Path]) -> Path:
+    return small_disk("1m")
 
 
 def fill(disk: Path) -> None:
@@ -67,25 +58,25 @@ WRITERS: dict[str, tuple[str, Writer]] = {
 
 
 @pytest.mark.parametrize("kind", sorted(WRITERS))
-def test_a_full_disk_leaves_the_old_file_and_names_the_cause(small_disk: Path, kind: str) -> None:
+def test_a_full_disk_leaves_the_old_file_and_names_the_cause(disk: Path, kind: str) -> None:
     name, write = WRITERS[kind]
-    target = small_disk / name
+    target = disk / name
     target.write_bytes(b"the user's old file\n")
-    fill(small_disk)
+    fill(disk)
     with pytest.raises(OSError) as info:
         write(target)
     message = str(info.value)
     assert name in message and "No space left on device" in message, message
     assert target.read_bytes() == b"the user's old file\n"
-    assert sorted(p.name for p in small_disk.iterdir()) == sorted([name, "filler"])  # no temporary left
+    assert sorted(p.name for p in disk.iterdir()) == sorted([name, "filler"])  # no temporary left
 
 
-def test_a_full_disk_fails_the_command_and_keeps_the_old_camera_file(small_disk: Path, tmp_path: Path) -> None:
+def test_a_full_disk_fails_the_command_and_keeps_the_old_camera_file(disk: Path, tmp_path: Path) -> None:
     src = tmp_path / "in.yaml"
     stereorig.save_camera(CAMERA, src)
-    out = small_disk / "cam.yaml"
+    out = disk / "cam.yaml"
     out.write_text("old\n")
-    fill(small_disk)
+    fill(disk)
     command = [sys.executable, "-m", "stereorig", "convert", str(src), str(out), "-f", "ros"]
     r = subprocess.run(command, capture_output=True, text=True, timeout=60)
     assert r.returncode == 1, r
@@ -93,9 +84,9 @@ def test_a_full_disk_fails_the_command_and_keeps_the_old_camera_file(small_disk:
     assert out.read_text() == "old\n"
 
 
-def test_a_full_disk_leaves_no_disparity_file_behind(small_disk: Path) -> None:
-    fill(small_disk)
-    out = small_disk / "d.pfm"
+def test_a_full_disk_leaves_no_disparity_file_behind(disk: Path) -> None:
+    fill(disk)
+    out = disk / "d.pfm"
     left, right = DATA / "aloeL.jpg", DATA / "aloeR.jpg"
     r = subprocess.run(
         [sys.executable, "-m", "stereorig", "disparity", str(left), str(right), "-o", str(out), "--num-disparities"]
@@ -106,4 +97,19 @@ def test_a_full_disk_leaves_no_disparity_file_behind(small_disk: Path) -> None:
     )
     assert r.returncode == 1, r
     assert "No space left on device" in r.stderr and "valid" not in r.stdout, (r.stdout, r.stderr)
-    assert sorted(p.name for p in small_disk.iterdir()) == ["filler"]
+    assert sorted(p.name for p in disk.iterdir()) == ["filler"]
+
+
+def test_a_recording_that_runs_out_of_space_fails_and_keeps_its_complete_sets(
+    small_disk: Callable[[str], Path],
+) -> None:
+    out = small_disk("3m") / "rec"
+    command = [sys.executable, "-m", "stereorig", "record", "openni2://Dummy", "-o", str(out), "--frames", "1000"]
+    r = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    errors = [line for line in r.stderr.splitlines() if not line.startswith("stereorig: note:")]
+    assert r.returncode == 1 and len(errors) == 1 and "No space left on device" in errors[0], r.stderr
+    with stereorig.open(f"playback://{out}", speed=0) as player:
+        player.start()
+        replayed = sum(1 for _ in player)
+    listed = {line.split(",")[0] for line in (out / "frames.csv").read_text().splitlines()[1:]}
+    assert replayed >= 1 and replayed == len(listed), (replayed, len(listed))
