@@ -221,13 +221,15 @@ def _without_duplicates(
 ) -> Tuple[List[Any], List[Any], Optional[List[str]], List[Tuple[str, str]]]:
     """The views less those that repeat an earlier one (the same board points, every corner within
     DUPLICATE_PX): a copy adds no information, but would shrink the standard deviations as if it did."""
+    def name(k: int) -> str:
+        return names[k] if names is not None and k < len(names) else f"view {k}"
+
     keep: List[int] = []
     skipped: List[Tuple[str, str]] = []
     for i in range(len(img)):
         for j in keep:
             same = obj[j].shape == obj[i].shape and np.array_equal(obj[j], obj[i])
             if same and np.abs(img[j] - img[i]).max() < DUPLICATE_PX:
-                name = (lambda k: names[k] if names is not None and k < len(names) else f"view {k}")
                 reason = f"a duplicate of {name(j)} (every corner within {DUPLICATE_PX} px)"
                 warnings.warn(f"{name(i)}: skipped: {reason}", RuntimeWarning, stacklevel=3)
                 skipped.append((name(i), reason))
