@@ -221,6 +221,7 @@ def _without_duplicates(
 ) -> Tuple[List[Any], List[Any], Optional[List[str]], List[Tuple[str, str]]]:
     """The views less those that repeat an earlier one (the same board points, every corner within
     DUPLICATE_PX): a copy adds no information, but would shrink the standard deviations as if it did."""
+
     def name(k: int) -> str:
         return names[k] if names is not None and k < len(names) else f"view {k}"
 
