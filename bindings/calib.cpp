@@ -135,6 +135,23 @@ void init_calib(py::module_& m) {
       "Raw calibration (points are copied into C++); stereorig.calibrate_camera is the documented entry point.");
 
   m.def(
+      "check_calibrate_options",
+      [](const std::string& model, bool fix_principal_point, bool fix_aspect_ratio, bool zero_tangent_dist,
+         int num_radial, const std::vector<std::string>& fixed) {
+        CalibrateOptions o;
+        o.model = ParseModelName(model);
+        o.fix_principal_point = fix_principal_point;
+        o.fix_aspect_ratio = fix_aspect_ratio;
+        o.zero_tangent_dist = zero_tangent_dist;
+        o.num_radial = num_radial;
+        o.fixed = fixed;
+        CheckCalibrateOptions(o);
+      },
+      py::arg("model") = "plumb_bob", py::arg("fix_principal_point") = false, py::arg("fix_aspect_ratio") = false,
+      py::arg("zero_tangent_dist") = false, py::arg("num_radial") = -1, py::arg("fixed") = std::vector<std::string>{},
+      "Raises what calibrate_camera would for these options, before any image is read.");
+
+  m.def(
       "projection_uncertainty",
       [](const CameraCalibrationResult& r, py::handle pixels) {
         bool single;

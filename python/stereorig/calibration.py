@@ -243,6 +243,23 @@ def _without_duplicates(
     return [obj[i] for i in keep], [img[i] for i in keep], kept_names, skipped
 
 
+def _check_options(model: Any, options: Dict[str, Any]) -> None:
+    """What calibrate_camera would refuse in ``options``, raised before any image is read."""
+    if not isinstance(model, str):
+        raise TypeError(f"model: expected a model name, got {type(model).__name__}")
+    fixed = options.get("fixed", ())
+    num_radial = options.get("num_radial")
+    _core.check_calibrate_options(
+        model,
+        fix_principal_point=bool(options.get("fix_principal_point", False)),
+        fix_aspect_ratio=bool(options.get("fix_aspect_ratio", False)),
+        zero_tangent_dist=bool(options.get("zero_tangent_dist", False)),
+        num_radial=-1 if num_radial is None else num_radial,
+        fixed=[fixed] if isinstance(fixed, str) else list(fixed),
+    )
+    parse_robust(options.get("robust"))
+
+
 ProgressCallback = Callable[[int, int, str], None]
 
 
@@ -302,6 +319,7 @@ def calibrate(
     from stereorig.targets import as_target, detect_many
 
     board = as_target(target)
+    _check_options(model, options)
     if isinstance(images, (str, os.PathLike)) or not isinstance(images, (list, tuple)):
         raise TypeError(f"images: expected a list of file paths or numpy images, got {type(images).__name__}")
     if not images:

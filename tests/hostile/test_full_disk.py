@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import stereorig
+from disks import small_disk  # noqa: F401  (the fixture)
 
 DATA = Path("/usr/share/doc/opencv-doc/examples/data")
 CAMERA = stereorig.CameraModel([[500.0, 0, 320], [0, 500, 240], [0, 0, 1]], [0.1, -0.05, 0, 0, 0], size=(640, 480))

@@ -82,6 +82,10 @@ ParameterMask MakeParameterMask(const CalibrateOptions& options, const std::vect
 
 namespace stereorig {
 
+void CheckCalibrateOptions(const CalibrateOptions& options) {
+  calib_internal::MakeParameterMask(options, std::vector<double>(ParameterNames(options.model).size(), 1.0));
+}
+
 std::vector<std::string> ParameterNames(ModelId model) {
   std::vector<std::string> names = {"fx", "fy", "cx", "cy"};
   switch (model) {

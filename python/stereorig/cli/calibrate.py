@@ -103,6 +103,7 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p.add_argument(
         "-k",
         "--radial",
+        dest="num_radial",  # the library's name: its errors then name this option
         type=int,
         default=None,
         metavar="N",
@@ -177,7 +178,7 @@ def run(args: argparse.Namespace) -> int:
         fix_principal_point=args.fix_principal_point,
         fix_aspect_ratio=args.fix_aspect_ratio,
         zero_tangent_dist=args.zero_tangent_dist,
-        num_radial=args.radial,
+        num_radial=args.num_radial,
         fixed=args.fix,
         robust=args.robust,
         reject_outliers=args.reject_outliers,

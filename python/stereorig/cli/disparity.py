@@ -63,10 +63,15 @@ def positive_int(text: str) -> int:
     return v
 
 
+DISPARITY_FORMATS = (".pfm", ".tif", ".tiff", ".exr")  # the formats that hold float32 disparities
+
+
 def run(args: argparse.Namespace) -> int:
     """Matches the pair, writes the outputs, prints one line per file."""
     if args.cloud and not args.calib:
         raise CliError("--cloud needs --calib (the reprojection matrix Q comes from the calibration)", 2)
+    if not args.out.lower().endswith(DISPARITY_FORMATS):
+        raise CliError(f"-o: {args.out}: expected a float image file ({', '.join(DISPARITY_FORMATS)})", 2)
     output_file(args.out, "-o")
     output_file(args.png, "--png")
     output_file(args.cloud, "--cloud")

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
-from typing import Callable, List, Optional, Sequence
+from typing import Callable, Dict, List, Optional, Sequence
 
 import stereorig
 from stereorig.cli import (
@@ -55,9 +56,23 @@ def build_parser() -> Parser:
     return parser
 
 
-def run(argv: Optional[Sequence[str]] = None) -> int:
-    """Parses ``argv`` (default: ``sys.argv[1:]``) and runs the subcommand; errors propagate."""
-    args = build_parser().parse_args(None if argv is None else list(argv))
+# Library argument names the commands pass on under the same name as their option (--num-disparities goes to
+# num_disparities): an error naming one is reported under the option's name. Generic names are left as they are
+# (a library "size" is an image size, not --size).
+GENERIC_NAMES = {"size", "out", "images", "image", "left", "right", "format", "name", "command", "func"}
+
+
+def run(argv: Optional[Sequence[str]] = None, options: Optional[Dict[str, str]] = None) -> int:
+    """Parses ``argv`` (default: ``sys.argv[1:]``) and runs the subcommand; errors propagate. ``options`` receives
+    the subcommand's option names by argument name (num_disparities -> --num-disparities)."""
+    parser = build_parser()
+    args = parser.parse_args(None if argv is None else list(argv))
+    if options is not None:
+        sub = _subparser(parser, args.command)
+        for action in sub._actions if sub is not None else []:
+            longest = max(action.option_strings, key=len, default="")
+            if longest.startswith("--") and action.dest not in GENERIC_NAMES:
+                options[action.dest] = longest
     command: Command = args.func
     outputs.begin_run()
     status = 1
@@ -71,8 +86,9 @@ def run(argv: Optional[Sequence[str]] = None) -> int:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Runs the command line and returns its exit status (see the module docstring)."""
+    options: Dict[str, str] = {}
     try:
-        return run(argv)
+        return run(argv, options)
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:
@@ -81,7 +97,23 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except CliError as e:
         return _fail(describe(e), e.status)
     except (stereorig.Error, ValueError, OSError) as e:
-        return _fail(describe(e), 1)
+        return _fail(_as_option(describe(e), options), 1)
+
+
+def _subparser(parser: argparse.ArgumentParser, command: str) -> Optional[argparse.ArgumentParser]:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            found: Optional[argparse.ArgumentParser] = action.choices.get(command)
+            return found
+    return None
+
+
+def _as_option(message: str, options: Dict[str, str]) -> str:
+    """ "num_disparities: expected ..." -> "--num-disparities: expected ..." when the command has that option."""
+    match = re.match(r"([a-z_][a-z0-9_]*): ", message)
+    if match and match.group(1) in options:
+        return options[match.group(1)] + message[match.end(1) :]
+    return message
 
 
 def _fail(message: str, status: int) -> int:

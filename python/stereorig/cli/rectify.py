@@ -15,6 +15,7 @@ import numpy as np
 import stereorig
 from stereorig.cli.errors import CliError, Parser, require_file
 from stereorig.cli.outputs import output_file, output_folder
+from stereorig.cli.stereo_calibrate import rectification_alpha
 
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
@@ -25,7 +26,7 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p.add_argument("right", metavar="RIGHT")
     p.add_argument("-o", "--out", required=True, metavar="OUT")
     p.add_argument(
-        "--alpha", type=float, default=-1.0, metavar="A", help="rectification scaling (see stereo-calibrate)"
+        "--alpha", type=rectification_alpha, default=-1.0, metavar="A", help="rectification scaling (see stereo-calibrate)"
     )
     p.set_defaults(func=run)
 

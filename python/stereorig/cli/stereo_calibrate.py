@@ -28,6 +28,17 @@ from stereorig.cli.outputs import output_file, output_folder
 from stereorig.files import write_file_atomically
 
 
+def rectification_alpha(text: str) -> float:
+    """argparse type of --alpha: -1 (OpenCV's default) or a number in [0, 1]."""
+    try:
+        a = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected -1 or a number in [0, 1], got '{text}'") from None
+    if not (a == -1.0 or 0.0 <= a <= 1.0):
+        raise argparse.ArgumentTypeError(f"expected -1 or a number in [0, 1], got {text}")
+    return a
+
+
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     """Registers ``stereo-calibrate``."""
     p = commands.add_parser(
@@ -51,7 +62,7 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p.add_argument("--fix-intrinsics", action="store_true", help="keep the mono calibrations, solve the rig only")
     p.add_argument(
         "--alpha",
-        type=float,
+        type=rectification_alpha,
         default=-1.0,
         metavar="A",
         help="rectification scaling: -1 OpenCV's default, 0 valid pixels only .. 1 all pixels",

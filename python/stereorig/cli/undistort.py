@@ -33,7 +33,7 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     )
     p.add_argument("--camera", "-c", required=True, metavar="FILE", help="calibration file of the camera")
     p.add_argument(
-        "--index", type=int, default=0, metavar="N", help="which camera of FILE (0 = first/left, the default)"
+        "--index", type=camera_index, default=0, metavar="N", help="which camera of FILE (0 = first/left, the default)"
     )
     p.add_argument("images", nargs="+", metavar="IMAGE", help="images taken by that camera")
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory (created if missing)")
@@ -47,6 +47,17 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
         "1 keeps every source pixel (default: keep K)",
     )
     p.set_defaults(func=run)
+
+
+def camera_index(text: str) -> int:
+    """argparse type of --index: 0 (the first camera) or more."""
+    try:
+        i = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a camera number 0, 1, ..., got '{text}'") from None
+    if i < 0:
+        raise argparse.ArgumentTypeError(f"expected a camera number 0, 1, ..., got {text}")
+    return i
 
 
 def alpha_value(text: str) -> float:

@@ -68,6 +68,11 @@ CameraCalibrationResult CalibrateCamera(const std::vector<std::vector<Eigen::Vec
 // Parameter names of a model in the order of CameraModel::params().
 std::vector<std::string> ParameterNames(ModelId model);
 
+// Throws InvalidArgument for options CalibrateCamera would refuse (num_radial out of range, unknown `fixed` names,
+// tangential terms the model lacks, fy held with fix_aspect_ratio), before any image is read: a caller that
+// detects boards first fails at once instead of after the detection.
+void CheckCalibrateOptions(const CalibrateOptions& options);
+
 // One-sigma projection uncertainty (pixels, the larger axis of the 2x2 covariance) of each pixel's ray,
 // propagating the camera-parameter covariance through the projection with the ray held fixed in the
 // camera frame. NaN where the pixel cannot be unprojected.

@@ -1,4 +1,5 @@
-"""Fixtures of the hostile-input suite."""
+"""The small_disk fixture: tmpfs disks of a chosen size (a module, not a conftest.py, which would shadow
+tests/conftest.py for the modules that import from it)."""
 
 from __future__ import annotations
 
