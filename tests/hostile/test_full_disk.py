@@ -9,17 +9,39 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import uuid
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 import numpy as np
 import pytest
 
 import stereorig
-from disks import small_disk  # noqa: F401  (the fixture)
 
 DATA = Path("/usr/share/doc/opencv-doc/examples/data")
 CAMERA = stereorig.CameraModel([[500.0, 0, 320], [0, 500, 240], [0, 0, 1]], [0.1, -0.05, 0, 0, 0], size=(640, 480))
+
+
+@pytest.fixture
+def small_disk(tmp_path: Path) -> Iterator[Callable[[str], Path]]:
+    """mount(size) -> a fresh tmpfs of that size ("1m"), unmounted after the test. Needs root, as CI runs;
+    elsewhere the test skips, saying why."""
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root (CI runs as root)")
+    mounts: list[Path] = []
+
+    def mount(size: str = "1m") -> Path:
+        path = tmp_path / f"disk-{uuid.uuid4().hex[:8]}"
+        path.mkdir()
+        subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)], check=True)
+        mounts.append(path)
+        return path
+
+    try:
+        yield mount
+    finally:
+        for path in mounts:
+            subprocess.run(["umount", "-l", str(path)], check=True)
 
 
 @pytest.fixture
