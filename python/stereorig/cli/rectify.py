@@ -26,7 +26,11 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     p.add_argument("right", metavar="RIGHT")
     p.add_argument("-o", "--out", required=True, metavar="OUT")
     p.add_argument(
-        "--alpha", type=rectification_alpha, default=-1.0, metavar="A", help="rectification scaling (see stereo-calibrate)"
+        "--alpha",
+        type=rectification_alpha,
+        default=-1.0,
+        metavar="A",
+        help="rectification scaling (see stereo-calibrate)",
     )
     p.set_defaults(func=run)
 
