@@ -72,9 +72,10 @@ test: lint build test-cpp test-python test-examples test-stubs test-asan test-v4
 test-cpp: build
 	$(VENV)/bin/ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
-# Two workers (pytest-xdist): the suite keeps about 1.4 of the 2 cores busy when run alone.
+# Two workers (pytest-xdist): the suite keeps about 1.4 of the 2 cores busy when run alone. loadgroup: the cases
+# of one hostile-input table (tests/hostile, xdist_group) go to one worker, which runs the table's child once.
 test-python: build
-	cd tests && ../$(VPY) -m pytest -q -n $(JOBS)
+	cd tests && ../$(VPY) -m pytest -q -n $(JOBS) --dist loadgroup
 
 # A C++ app built against the installed package (find_package(stereorig CONFIG)), then run.
 test-examples: build

@@ -6,6 +6,7 @@
 // `__reduce__` and a factory function, never `__new__` (CameraModel in camera.cpp).
 #include <pybind11/pybind11.h>
 
+#include <stdexcept>
 #include <string>
 
 #include "modules.h"
@@ -28,6 +29,15 @@ PyObject* RefuseNew(PyObject* self, PyObject* args, PyObject* /*kwargs*/) {
 
 PyMethodDef kRefuseNewDef = {"__new__", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(RefuseNew)),
                              METH_VARARGS | METH_KEYWORDS, "Refused: call the class instead."};
+
+// pybind11's allocation, shared by all its classes. Every bound class gets `Allocate` as its own tp_new slot, a
+// function distinct from its base's: CPython then refuses `pybind11_object.__new__(Cls)` and `object.__new__(Cls)`
+// ("is not safe, use Cls.__new__()") as it does for any class whose allocation differs from the base's.
+newfunc pybind11_allocate = nullptr;
+
+PyObject* Allocate(PyTypeObject* type, PyObject* args, PyObject* kwargs) {
+  return pybind11_allocate(type, args, kwargs);
+}
 
 bool IsBoundClass(py::handle cls) {
   return PyType_Check(cls.ptr()) && py::detail::get_type_info(reinterpret_cast<PyTypeObject*>(cls.ptr())) != nullptr;
@@ -66,16 +76,19 @@ void guard_new_without_init(py::module_& m) {
                       },
                       py::name("__reduce__"), py::is_method(cls)));
     }
+    if (pybind11_allocate == nullptr) pybind11_allocate = type->tp_new;
+    if (type->tp_new != pybind11_allocate && type->tp_new != &Allocate)
+      throw std::runtime_error(std::string(type->tp_name) + ": not allocated by pybind11, cannot guard __new__");
+    type->tp_new = &Allocate;
     py::object guard = py::reinterpret_steal<py::object>(PyCFunction_NewEx(&kRefuseNewDef, cls.ptr(), nullptr));
     if (!guard || PyDict_SetItemString(type->tp_dict, "__new__", guard.ptr()) != 0) throw py::error_already_set();
     PyType_Modified(type);
     // A Python subclass would find the guard when CPython fills its tp_new slot (class creation looks `__new__`
-    // up), so `Mine()` would be refused too: its slot gets the base's own allocation back once it exists.
-    const newfunc allocate = type->tp_new;
+    // up), so `Mine()` would be refused too: its slot gets the guarded allocation back once it exists.
     py::setattr(cls, "__init_subclass__",
                 classmethod(py::cpp_function(
-                    [allocate](const py::handle& subclass, const py::kwargs&) {
-                      reinterpret_cast<PyTypeObject*>(subclass.ptr())->tp_new = allocate;
+                    [](const py::handle& subclass, const py::kwargs&) {
+                      reinterpret_cast<PyTypeObject*>(subclass.ptr())->tp_new = &Allocate;
                       PyType_Modified(reinterpret_cast<PyTypeObject*>(subclass.ptr()));
                     },
                     py::name("__init_subclass__"))));

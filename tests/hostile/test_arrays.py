@@ -21,6 +21,9 @@ import pytest
 
 from isolated import Outcome, run_table
 
+# One worker runs the whole table (its child interpreter once): make test passes --dist loadgroup.
+pytestmark = pytest.mark.xdist_group("test_arrays")
+
 SETUP = r"""
 import numpy as np
 import stereorig

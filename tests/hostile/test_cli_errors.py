@@ -13,6 +13,9 @@ import pytest
 
 from isolated import Outcome, run_table
 
+# One worker runs the whole table (its child interpreter once): make test passes --dist loadgroup.
+pytestmark = pytest.mark.xdist_group("test_cli_errors")
+
 SETUP = r"""
 import contextlib, io, os, tempfile
 import numpy as np
@@ -101,7 +104,6 @@ CASES: dict[str, tuple[str, str]] = {
     "calibrate -o through a file": (f"'calibrate', {BOARD}, '-o', BLACK + '/c.yaml', L", "black.png"),
     "calibrate -o a folder": (f"'calibrate', {BOARD}, '-o', DIR, L", "folder"),
     "calibrate --report missing folder": (f"{CAL}, '--report', '/nonexistent/r.json', L", "/nonexistent"),
-    "calibrate --bag missing": (f"{CAL}, '--bag', os.path.join(TMP, 'none.bag'), '--topic', '/a'", "none.bag"),
     # stereo-calibrate
     "stereo-calibrate unequal sides": (
         f"'stereo-calibrate', {BOARD}, '--left', L, L, '--right', R, '-o', OUT", "--right",

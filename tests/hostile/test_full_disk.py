@@ -126,7 +126,7 @@ def test_a_full_disk_leaves_no_disparity_file_behind(disk: Path) -> None:
 def test_a_recording_that_runs_out_of_space_fails_and_keeps_its_complete_sets(
     small_disk: Callable[[str], Path],
 ) -> None:
-    out = small_disk("3m") / "rec"
+    out = small_disk("512k") / "rec"  # fills after about 40 sets of the Dummy device (30 per second)
     command = [sys.executable, "-m", "stereorig", "record", "openni2://Dummy", "-o", str(out), "--frames", "1000"]
     r = subprocess.run(command, capture_output=True, text=True, timeout=120)
     errors = [line for line in r.stderr.splitlines() if not line.startswith("stereorig: note:")]

@@ -68,12 +68,20 @@ def test_a_file_that_is_no_recording_is_named(tree: str, tmp_path: Path, content
     assert kind == "refused" and n == "0" and f"openni2://{oni}: not a readable OpenNI2 recording" in message
 
 
+@pytest.fixture(scope="module")
+def whole(tree: str, recording: Path) -> int:
+    kind, n = play(tree, recording)[:2]
+    assert kind == "played"
+    return int(n)
+
+
 @pytest.mark.parametrize("fraction", [0.1, 0.5, 0.9])
-def test_a_cut_recording_plays_as_far_as_it_goes(tree: str, recording: Path, tmp_path: Path, fraction: float) -> None:
+def test_a_cut_recording_plays_as_far_as_it_goes(
+    tree: str, recording: Path, whole: int, tmp_path: Path, fraction: float
+) -> None:
     data = recording.read_bytes()
     cut = tmp_path / "cut.oni"
     cut.write_bytes(data[: int(len(data) * fraction)])
-    whole = int(play(tree, recording)[1])
     kind, n, *rest = play(tree, cut)
     assert whole >= 10 and kind in ("played", "refused") and int(n) <= whole, (kind, n, rest, whole)
     if kind == "refused":

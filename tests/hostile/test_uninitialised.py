@@ -47,6 +47,32 @@ else:
     assert r.stdout.strip() == "refused", r.stdout
 
 
+@pytest.mark.parametrize("base", ["pybind11_object", "object"])
+def test_a_base_class_new_is_refused(base: str) -> None:
+    # The other way to allocate without __init__: a base class's __new__ (CPython refuses it as "not safe" once
+    # the class's allocation differs from its base's).
+    code = f"""
+import stereorig._core as c
+base = c.CameraModel.__mro__[1] if {base!r} == "pybind11_object" else object
+for cls in (c.CameraModel, c.StereoSGM, c.Rigid3):
+    try:
+        obj = base.__new__(cls)
+    except TypeError as e:
+        assert "not safe" in str(e), e
+    else:
+        repr(obj)
+        raise SystemExit("made " + cls.__name__)
+class Mine(c.Rigid3):
+    pass
+try:
+    base.__new__(Mine)
+except TypeError:
+    print("refused")
+"""
+    r = run(code)
+    assert r.returncode == 0 and r.stdout.strip() == "refused", (r.returncode, r.stdout, r.stderr[-2000:])
+
+
 def test_subclasses_are_refused_too() -> None:
     r = run(
         "import stereorig._core as c\n"
