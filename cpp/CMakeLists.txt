@@ -4,6 +4,7 @@ configure_file(include/stereorig/version.h.in "${CMAKE_CURRENT_BINARY_DIR}/inclu
 add_library(stereorig SHARED
   src/core/error.cpp
   src/core/atomic_file.cpp
+  src/core/parallel.cpp
   src/core/eigen_decompositions.cpp
   src/camera/models.cpp
   src/camera/camera_model.cpp
@@ -21,6 +22,7 @@ add_library(stereorig SHARED
   src/camera/io_tree_xml.cpp
   src/camera/io_tree_values.cpp
   src/camera/io_kalibr.cpp
+  src/image/color.cpp
   src/image/image_io.cpp
 )
 add_library(stereorig::stereorig ALIAS stereorig)

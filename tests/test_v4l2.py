@@ -236,7 +236,7 @@ def test_raw_option_delivers_the_undecoded_bytes() -> None:
         mosaic = d.read(2.0).color
     assert mosaic.format == "bayer_rggb" and mosaic.data.shape == (360, 640)
     # The Python colour utilities demosaic it like the backend does.
-    rgb = stereorig.colour.demosaic(mosaic.data, "rggb")
+    rgb = stereorig.color.demosaic(mosaic.data, "rggb")
     assert np.abs(bar_samples(rgb) - BARS).max() <= 3
 
 

@@ -31,6 +31,7 @@ stereorig_add_test(test_rotation)
 stereorig_add_test(test_undistort)
 stereorig_add_test(test_io)
 stereorig_add_test(test_atomic_file)
+stereorig_add_test(test_parallel)
 
 # Later layers keep their tests in their own folder (cpp/tests/<layer>/).
 add_subdirectory(calib)

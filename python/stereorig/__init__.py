@@ -92,7 +92,7 @@ from stereorig import structured_light
 from stereorig.targets import Charuco, Chessboard, Detection, Target, detect, detect_chessboard, detect_many
 from stereorig.rotations import rodrigues
 from stereorig import virtual_camera
-from stereorig import colour, recordings
+from stereorig import color, colour, recordings
 from stereorig.devices import (
     Device,
     DeviceInfo,
@@ -194,6 +194,7 @@ __all__ = [
     "list_devices",
     "open",
     "virtual_camera",
+    "color",
     "colour",
     "recordings",
     "structured_light",

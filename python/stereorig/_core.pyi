@@ -1286,7 +1286,7 @@ def _reconstruct(cls: typing.Any, state: typing.Any) -> typing.Any:
     """
     Unpickles a stereorig object (its __reduce__ names this function).
     """
-def _rgb_to_grey(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+def _rgb_to_gray(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     ...
 def _rgb_to_hsv(rgb: typing.Any) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     ...

@@ -55,9 +55,10 @@ def decode(msg: Image) -> npt.NDArray[Any]:
 
 
 def grey(rgb: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
-    """OpenCV's integer RGB -> grey (what the node matches for an rgb8 frame), computed here by hand."""
+    """OpenCV 4's integer RGB -> gray, 15-bit fixed-point weights (what image_proc and the node compute for an rgb8
+    frame), written out here by hand."""
     wide = rgb.astype(np.uint32)
-    return ((wide[..., 0] * 4899 + wide[..., 1] * 9617 + wide[..., 2] * 1868 + (1 << 13)) >> 14).astype(np.uint8)
+    return ((wide[..., 0] * 9798 + wide[..., 1] * 19235 + wide[..., 2] * 3735 + (1 << 14)) >> 15).astype(np.uint8)
 
 
 def mono16_of(rgb: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint16]:

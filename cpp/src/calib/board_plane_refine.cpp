@@ -5,25 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "corner_refine.h"
 #include "stereorig/core/error.h"
 
 namespace stereorig {
-namespace {
-
-cv::Mat GreyFloat(const cv::Mat& image) {
-  cv::Mat grey;
-  if (image.channels() == 3)
-    cv::cvtColor(image, grey, cv::COLOR_RGB2GRAY);
-  else if (image.channels() == 4)
-    cv::cvtColor(image, grey, cv::COLOR_RGBA2GRAY);
-  else
-    grey = image;
-  cv::Mat out;
-  grey.convertTo(out, CV_32F, image.depth() == CV_16U ? 255.0 / 65535.0 : 1.0);
-  return out;
-}
-
-}  // namespace
 
 int RefineInBoardPlane(const cv::Mat& image, const CameraModel& camera, const Rigid3d& cam_from_board,
                        const Target& target, const std::vector<int>& ids, std::vector<Eigen::Vector2d>& points,
@@ -66,7 +51,7 @@ int RefineInBoardPlane(const cv::Mat& image, const CameraModel& camera, const Ri
     }
   }
   cv::Mat plane;
-  cv::remap(GreyFloat(image), plane, map_x, map_y, cv::INTER_CUBIC, cv::BORDER_REPLICATE);
+  cv::remap(calib_internal::ToGreyFloat(image), plane, map_x, map_y, cv::INTER_CUBIC, cv::BORDER_REPLICATE);
 
   std::vector<Eigen::Vector2d> raster(ids.size());
   for (std::size_t k = 0; k < ids.size(); ++k)

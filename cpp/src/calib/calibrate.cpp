@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <thread>
 
 #include "bundle_solver.h"
 #include "normal_equations.h"
@@ -17,6 +16,8 @@
 #include "stereorig/calib/zhang.h"
 #include "stereorig/camera/rotation.h"
 #include "stereorig/core/error.h"
+#include "stereorig/core/parallel.h"
+#include "stereorig/core/statistics.h"
 
 namespace stereorig {
 namespace {
@@ -134,13 +135,6 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(const CalibrateOptions& options) {
   return nullptr;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 template <typename Model>
 class Solver {
  public:
@@ -207,10 +201,8 @@ class Solver {
     std::vector<double*> pose_blocks;
     for (auto& pose : poses_) pose_blocks.push_back(pose.data());
     // Threads only pay off on large problems; small ones are dominated by thread start-up.
-    const int hw = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-    const ceres::Solver::Options solver_options =
-        calib_internal::BundleSolverOptions(pose_blocks, {params_}, options_.max_iterations,
-                                            options_.threads > 0 ? options_.threads : (used > 20000 ? hw : 1));
+    const ceres::Solver::Options solver_options = calib_internal::BundleSolverOptions(
+        pose_blocks, {params_}, options_.max_iterations, used > 20000 ? ThreadCount(options_.threads) : 1);
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, &problem, &summary);
     if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost))

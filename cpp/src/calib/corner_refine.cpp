@@ -25,6 +25,8 @@
 
 #include <Eigen/Dense>
 
+#include "stereorig/image/color.h"
+
 namespace stereorig::calib_internal {
 namespace {
 
@@ -135,14 +137,7 @@ bool RefineSaddle(const RefineImage& img, Eigen::Vector2d& p, double radius, con
 }  // namespace
 
 cv::Mat ToGreyFloat(const cv::Mat& image) {
-  cv::Mat grey;
-  if (image.channels() == 3) {
-    cv::cvtColor(image, grey, cv::COLOR_RGB2GRAY);
-  } else if (image.channels() == 4) {
-    cv::cvtColor(image, grey, cv::COLOR_RGBA2GRAY);
-  } else {
-    grey = image;
-  }
+  const cv::Mat grey = RgbToGray(image);
   cv::Mat out;
   const double scale = grey.depth() == CV_16U ? 255.0 / 65535.0 : 1.0;
   grey.convertTo(out, CV_32F, scale);

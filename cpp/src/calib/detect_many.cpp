@@ -1,13 +1,12 @@
-// DetectMany(): Detect() over a list of images on a small pool of std::threads. Each image's failure
+// DetectMany(): Detect() over a list of images on the library's ParallelFor. Each image's failure
 // (no board, unsupported image) becomes that image's found = false and message, never an exception.
-#include <algorithm>
-#include <atomic>
 #include <exception>
-#include <thread>
+#include <string>
 
 #include "detect_internal.h"
 #include "stereorig/calib/detect.h"
 #include "stereorig/core/error.h"
+#include "stereorig/core/parallel.h"
 
 namespace stereorig {
 
@@ -17,23 +16,14 @@ std::vector<Detection> DetectMany(const std::vector<cv::Mat>& images, const Targ
   calib_internal::ValidateOptions(options);
   Require(threads >= 0, "threads", ">= 0 (0: one per hardware thread)");
   std::vector<Detection> out(images.size());
-  int workers = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  workers = std::max(1, std::min<int>(workers, static_cast<int>(images.size())));
-  std::atomic<size_t> next{0};
-  auto work = [&]() {
-    for (size_t k = next++; k < images.size(); k = next++) {
-      try {
-        out[k] = Detect(images[k], target, options);
-      } catch (const std::exception& e) {
-        out[k] = Detection{};
-        out[k].message = std::string("image ") + std::to_string(k) + ": " + e.what();
-      }
+  ParallelFor(static_cast<int>(images.size()), threads, [&](int k) {
+    try {
+      out[static_cast<std::size_t>(k)] = Detect(images[static_cast<std::size_t>(k)], target, options);
+    } catch (const std::exception& e) {
+      out[static_cast<std::size_t>(k)] = Detection{};
+      out[static_cast<std::size_t>(k)].message = "image " + std::to_string(k) + ": " + e.what();
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  });
   return out;
 }
 

@@ -16,6 +16,7 @@
 #include "stereorig/calib/zhang.h"
 #include "stereorig/camera/rotation.h"
 #include "stereorig/core/error.h"
+#include "stereorig/core/statistics.h"
 
 namespace stereorig {
 namespace {
@@ -97,11 +98,6 @@ Rigid3d BoardPose(const CameraModel& camera, const std::vector<Eigen::Vector3d>&
   } catch (const CalibrationError& e) {
     throw CalibrationError("pair " + std::to_string(pair) + ", " + side + " image: " + e.what());
   }
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
 }
 
 void CheckInputs(const Points3& X, const Points2& l, const Points2& r, const CameraModel& left,

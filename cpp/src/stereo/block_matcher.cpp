@@ -8,6 +8,7 @@
 #include "stereo/match_common.h"
 #include "stereo/sgm/kernels.h"
 #include "stereorig/core/error.h"
+#include "stereorig/core/parallel.h"
 #include "stereorig/stereo/sgm.h"
 
 namespace stereorig {
@@ -29,7 +30,7 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
           "window " + std::to_string(o.block_size) + " is larger than the image (" + std::to_string(left.cols) + "x" +
               std::to_string(left.rows) + ")");
   const sgm::Kernels& k = sgm::GetKernels(o.simd);
-  const int threads = stereo_detail::ThreadCount(o.num_threads);
+  const int threads = ThreadCount(o.num_threads);
   const int w = left.cols, h = left.rows, d = o.num_disparities, r = o.block_size / 2;
   const int dp = stereo_detail::RoundUp(d, k.lanes8);
   cv::Mat g8l, g8r;
@@ -50,7 +51,7 @@ StereoResult StereoBlockMatcher::Compute(const cv::Mat& left, const cv::Mat& rig
   // Rows per task: the column sums restart at each task (2r extra rows), so tasks are independent and the
   // result does not depend on the split; about four tasks per thread.
   const int chunk = std::clamp((h + 4 * threads - 1) / (4 * threads), 16, 64);
-  stereo_detail::ParallelFor((h + chunk - 1) / chunk, threads, [&](int task) {
+  ParallelFor((h + chunk - 1) / chunk, threads, [&](int task) {
     // Column sums: pixel-major with the disparities contiguous (dp of them, the kernels' layout).
     std::vector<uint16_t> colsum(static_cast<size_t>(pw) * dp, 0), acc(dp);
     std::vector<uint16_t> tscratch(3 * static_cast<size_t>(dp) + 32);

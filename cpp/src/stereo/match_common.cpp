@@ -1,11 +1,9 @@
 #include "stereo/match_common.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <thread>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -13,6 +11,8 @@
 #endif
 
 #include "stereorig/core/error.h"
+#include "stereorig/core/parallel.h"
+#include "stereorig/image/color.h"
 
 namespace stereorig::stereo_detail {
 
@@ -55,28 +55,12 @@ void CheckPair(const cv::Mat& left, const cv::Mat& right, const StereoMatchOptio
               std::to_string(left.cols) + "-pixel-wide image");
 }
 
+// Matching costs are computed on one 16-bit intensity channel; colour inputs become gray with the library's one
+// RGB-to-gray arithmetic (stereorig/image/color.h, OpenCV's BT.601 weights).
 cv::Mat ToGrey16(const cv::Mat& image) {
-  cv::Mat out(image.size(), CV_16UC1);
-  for (int y = 0; y < image.rows; ++y) {
-    uint16_t* o = out.ptr<uint16_t>(y);
-    if (image.depth() == CV_8U) {
-      const uint8_t* p = image.ptr<uint8_t>(y);
-      if (image.channels() == 1) {
-        std::copy(p, p + image.cols, o);
-      } else {
-        for (int x = 0; x < image.cols; ++x, p += 3)
-          o[x] = static_cast<uint16_t>((77 * p[0] + 150 * p[1] + 29 * p[2] + 128) >> 8);
-      }
-    } else {
-      const uint16_t* p = image.ptr<uint16_t>(y);
-      if (image.channels() == 1) {
-        std::copy(p, p + image.cols, o);
-      } else {
-        for (int x = 0; x < image.cols; ++x, p += 3)
-          o[x] = static_cast<uint16_t>((77u * p[0] + 150u * p[1] + 29u * p[2] + 128u) >> 8);
-      }
-    }
-  }
+  const cv::Mat gray = RgbToGray(image);
+  cv::Mat out;
+  gray.convertTo(out, CV_16U);
   return out;
 }
 
@@ -102,38 +86,6 @@ cv::Mat ToGrey8(const cv::Mat& grey16, int shift) {
     for (int x = 0; x < grey16.cols; ++x) o[x] = static_cast<uint8_t>(std::min(255, p[x] >> shift));
   }
   return out;
-}
-
-int ThreadCount(int requested) {
-  if (requested > 0) return requested;
-  return std::max(1u, std::thread::hardware_concurrency());
-}
-
-void ParallelFor(int n, int threads, const std::function<void(int)>& fn) {
-  threads = std::max(1, std::min(threads, n));
-  if (threads == 1) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::atomic<bool> failed{false};
-  auto worker = [&] {
-    for (int i; (i = next.fetch_add(1)) < n;) {
-      if (failed) return;
-      try {
-        fn(i);
-      } catch (...) {
-        if (!failed.exchange(true)) error = std::current_exception();
-        return;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "stereo/sgm/kernels.h"
+#include "stereorig/core/parallel.h"
 #include "stereorig/stereo/sgm.h"
 
 namespace stereorig::stereo_detail {
@@ -26,11 +27,6 @@ cv::Mat ToGrey8(const cv::Mat& grey16, int shift);
 // copy. With grey16_* given, also the 16-bit grey images of 16-bit inputs (left empty for 8-bit ones).
 void GreyImages(const cv::Mat& left, const cv::Mat& right, cv::Mat* grey8_left, cv::Mat* grey8_right,
                 cv::Mat* grey16_left = nullptr, cv::Mat* grey16_right = nullptr);
-
-int ThreadCount(int requested);
-// Runs fn(i) for i in [0, n) on up to `threads` threads. Each i must write its own outputs only, so the result
-// never depends on the thread count.
-void ParallelFor(int n, int threads, const std::function<void(int)>& fn);
 
 // Sub-pixel correction of an integer disparity at (x, y) from the 8-bit grey images: one Gauss-Newton step on
 // the intensity differences in a (2 kSubpixelRadius + 1) x (2 kSubpixelRows + 1) window, or kNoRefinement.

@@ -3,17 +3,16 @@
 #include "stereorig/stereo/sgm.h"
 
 #include <algorithm>
-#include <condition_variable>
 #include <cstring>
 #include <memory>
 #include <mutex>
-#include <thread>
 #include <vector>
 
 #include "stereo/match_common.h"
 #include "stereo/sgm/kernels.h"
 #include "stereo/sgm/strips.h"
 #include "stereorig/core/error.h"
+#include "stereorig/core/parallel.h"
 
 namespace stereorig {
 
@@ -255,7 +254,7 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
   Require(o.census_width <= left.cols && o.census_height <= left.rows, "census",
           "window " + std::to_string(o.census_width) + "x" + std::to_string(o.census_height) +
               " is larger than the image (" + std::to_string(left.cols) + "x" + std::to_string(left.rows) + ")");
-  const int threads = stereo_detail::ThreadCount(o.num_threads);
+  const int threads = ThreadCount(o.num_threads);
   Context c;
   c.k = &sgm::GetKernels(o.simd);
   c.o = &o;
@@ -297,7 +296,7 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
     const bool bytes = left.depth() == CV_8U;
     cv::copyMakeBorder(bytes ? c.grey8_left : g16l, pl, ry, ry, rx, rx + 64, cv::BORDER_REPLICATE);
     cv::copyMakeBorder(bytes ? c.grey8_right : g16r, pr, ry, ry, rx, rx + 64, cv::BORDER_REPLICATE);
-    stereo_detail::ParallelFor(c.height, threads, [&](int y) {
+    ParallelFor(c.height, threads, [&](int y) {
       std::vector<uint8_t> right_row;  // the right planes of row y before reversal
       for (int side = 0; side < 2; ++side) {
         const cv::Mat& padded = side ? pr : pl;
@@ -401,51 +400,10 @@ StereoResult StereoSGM::Compute(const cv::Mat& left, const cv::Mat& right, int o
     auto b_second = [&] {
       b.Rows(mid - s.begin, 0, 0, s.begin, mid, volume, s.begin, cost_volume, &disparity, &confidence);
     };
-    if (threads >= 2) {
-      // Thread B waits for A's half before its second part, and A for B's: one rendezvous in the middle.
-      std::mutex m;
-      std::condition_variable cv;
-      int halves_done = 0;
-      auto half_done_then_wait = [&] {
-        std::unique_lock<std::mutex> lock(m);
-        ++halves_done;
-        cv.notify_all();
-        cv.wait(lock, [&] { return halves_done == 2; });
-      };
-      std::exception_ptr error;
-      std::thread tb([&] {
-        try {
-          b_first();
-          half_done_then_wait();
-          b_second();
-        } catch (...) {
-          error = std::current_exception();
-          std::lock_guard<std::mutex> lock(m);
-          halves_done = 2;  // release A
-          cv.notify_all();
-        }
-      });
-      try {
-        a_first();
-        half_done_then_wait();
-        a_second();
-      } catch (...) {
-        {
-          std::lock_guard<std::mutex> lock(m);
-          halves_done = 2;
-          cv.notify_all();
-        }
-        tb.join();
-        throw;
-      }
-      tb.join();
-      if (error) std::rethrow_exception(error);
-    } else {
-      a_first();
-      b_first();
-      a_second();
-      b_second();
-    }
+    // Each pass's second part needs the other pass's first: two parallel steps, the join between them the
+    // rendezvous (ParallelFor runs the two parts on two threads, or one after the other on one).
+    ParallelFor(2, std::min(threads, 2), [&](int part) { part == 0 ? a_first() : b_first(); });
+    ParallelFor(2, std::min(threads, 2), [&](int part) { part == 0 ? a_second() : b_second(); });
   }
   return stereo_detail::FinishResult(disparity, confidence, outputs, o);
 }

@@ -1,8 +1,8 @@
 """``stereorig undistort --camera FILE IMAGE... -o DIR [--gray] [--alpha A]``: undistorted copies of images.
 
 Each IMAGE is undistorted with the camera's model (new_K = K, or optimal_new_K(A) with --alpha), then with
---gray converted to grey with the ITU-R BT.601 weights (0.299 R + 0.587 G + 0.114 B, rounded half up, in
-numpy), and written to DIR/<name of IMAGE> (same name and extension; DIR is created if needed). An image
+--gray converted to gray with the ITU-R BT.601 weights (0.299 R + 0.587 G + 0.114 B, stereorig.color's
+arithmetic: OpenCV's), and written to DIR/<name of IMAGE> (same name and extension; DIR is created if needed). An image
 whose size is not the camera's, or an output that would overwrite its input, is an error.
 """
 
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from typing import List
 
 import numpy as np
@@ -19,8 +20,6 @@ import stereorig
 from stereorig.cli.errors import CliError, Parser, require_file
 from stereorig.cli.outputs import output_file, output_folder
 from stereorig.cli.progress import Progress
-
-BT601 = (0.299, 0.587, 0.114)
 
 
 def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
@@ -37,7 +36,8 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
     )
     p.add_argument("images", nargs="+", metavar="IMAGE", help="images taken by that camera")
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory (created if missing)")
-    p.add_argument("--gray", "--grey", action="store_true", help="write grey images (BT.601 weights)")
+    p.add_argument("--gray", action="store_true", help="write gray images (BT.601 weights)")
+    p.add_argument("--grey", action=DeprecatedGrey, nargs=0, help=argparse.SUPPRESS)
     p.add_argument(
         "--alpha",
         type=alpha_value,
@@ -47,6 +47,14 @@ def add_parser(commands: "argparse._SubParsersAction[Parser]") -> None:
         "1 keeps every source pixel (default: keep K)",
     )
     p.set_defaults(func=run)
+
+
+class DeprecatedGrey(argparse.Action):
+    """--grey: the old spelling of --gray, kept one release; it says so."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, *args: object) -> None:
+        sys.stderr.write("stereorig: warning: --grey is deprecated: use --gray\n")
+        namespace.gray = True
 
 
 def camera_index(text: str) -> int:
@@ -110,17 +118,13 @@ def undistort_image(
 
 
 def to_gray(image: npt.NDArray[np.generic]) -> npt.NDArray[np.generic]:
-    """BT.601 grey (0.299 R + 0.587 G + 0.114 B, rounded half up) of an RGB(A) image, same dtype; grey as is."""
+    """BT.601 gray of an RGB(A) image (stereorig.color.rgb_to_gray), same dtype; a gray image as is."""
     if image.ndim == 2:
         return image
     if image.ndim != 3 or image.shape[2] not in (3, 4):
-        raise ValueError(f"expected a grey, RGB or RGBA image, got shape {image.shape}")
-    grey: npt.NDArray[np.float64] = image[..., :3].astype(np.float64) @ np.asarray(BT601)
-    if np.issubdtype(image.dtype, np.integer):
-        limits = np.iinfo(str(image.dtype))
-        grey = np.clip(np.floor(grey + 0.5), limits.min, limits.max)
-    out: npt.NDArray[np.generic] = grey.astype(image.dtype)
-    return out
+        raise ValueError(f"expected a gray, RGB or RGBA image, got shape {image.shape}")
+    gray: npt.NDArray[np.generic] = stereorig.color.rgb_to_gray(image[..., :3])
+    return gray
 
 
 def output_path(src: str, out_dir: str) -> str:

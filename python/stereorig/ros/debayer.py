@@ -2,7 +2,7 @@
 
 * ``to_gray``: mono images pass through (mono16 stays 16-bit, as image_proc passes it); rgb8/bgr8 and the
   demosaiced bayer_* frames become mono8 with OpenCV's integer weights (0.299 R + 0.587 G + 0.114 B).
-* ``to_colour``: RGB (H, W, 3) uint8 for rgb8, bgr8 and bayer_* (OpenCV's bilinear demosaic, as image_proc's
+* ``to_color``: RGB (H, W, 3) uint8 for rgb8, bgr8 and bayer_* (OpenCV's bilinear demosaic, as image_proc's
   default), the grey image itself for mono8.
 * ``to_8bit``: 16-bit mono frames brought to 8 bit for consumers that only take bytes (chessboard detection,
   point colours): shifted right by the bits the brighter frame actually uses beyond 8, the rule stereorig's
@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from stereorig.colour import demosaic
+from stereorig.color import bgr_to_gray, demosaic, rgb_to_gray
 
 BAYER = ("bayer_rggb8", "bayer_bggr8", "bayer_gbrg8", "bayer_grbg8")
 MONO16 = ("mono16", "16UC1")
@@ -32,8 +32,8 @@ def bayer_pattern(encoding: str) -> str:
 
 
 def to_gray(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[Any]:
-    """Grey of a raw image as image_proc forms it: cv::cvtColor(..., COLOR_RGB2GRAY / COLOR_BGR2GRAY) with 14-bit
-    fixed-point weights, rounded; Bayer mosaics are demosaiced first; mono images unchanged."""
+    """Gray of a raw image as image_proc forms it: cv::cvtColor(..., COLOR_RGB2GRAY / COLOR_BGR2GRAY), which is
+    stereorig.color's arithmetic; Bayer mosaics are demosaiced first; mono images unchanged."""
     if encoding in ("mono8", "mono16"):
         return image
     if encoding in BAYER:
@@ -42,15 +42,11 @@ def to_gray(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[Any]:
         raise ValueError(f"encoding: expected one of {GRAY_SOURCES}, got {encoding!r}")
     if image.ndim != 3 or image.shape[2] != 3:
         raise ValueError(f"image: {encoding} expects an (H, W, 3) array, got shape {image.shape}")
-    red, blue = (0, 2) if encoding == "rgb8" else (2, 0)
-    channels = image.astype(np.uint32)
-    grey: npt.NDArray[np.uint32] = (
-        channels[..., red] * 4899 + channels[..., 1] * 9617 + channels[..., blue] * 1868 + (1 << 13)
-    ) >> 14
-    return grey.astype(np.uint8)
+    gray = rgb_to_gray(image) if encoding == "rgb8" else bgr_to_gray(image)
+    return gray.astype(np.uint8)
 
 
-def to_colour(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[np.uint8]:
+def to_color(image: npt.NDArray[Any], encoding: str) -> npt.NDArray[np.uint8]:
     """RGB uint8 of an 8-bit raw image (a view for rgb8 and bgr8); mono8 stays grey (H, W)."""
     if encoding in ("mono8", "rgb8"):
         return image

@@ -33,7 +33,7 @@ from stereo_msgs.msg import DisparityImage  # type: ignore[import-not-found,impo
 
 from stereorig import StereoSGM
 from stereorig.ros.conversions import image_to_numpy, numpy_to_image
-from stereorig.ros.debayer import BAYER, MONO16, to_8bit, to_colour, to_gray, used_bits_shift
+from stereorig.ros.debayer import BAYER, MONO16, to_8bit, to_color, to_gray, used_bits_shift
 from stereorig.ros.rectify import CameraInfoRectifier
 from stereorig.ros.stereo import (
     disparity_to_ros,
@@ -85,7 +85,7 @@ def _colour(rectify: Any, raw: npt.NDArray[Any], rect_gray: npt.NDArray[Any], en
     if encoding == "mono8":
         return rect_gray
     # Demosaic before rectifying: remapping a mosaic would blend neighbouring colours into each other.
-    colour: npt.NDArray[np.uint8] = rectify(np.ascontiguousarray(to_colour(raw, encoding)))
+    colour: npt.NDArray[np.uint8] = rectify(np.ascontiguousarray(to_color(raw, encoding)))
     return colour
 
 

@@ -28,7 +28,7 @@ from sensor_msgs.msg import CameraInfo, Image  # type: ignore[import-not-found,i
 
 from stereorig import CameraModel
 from stereorig.ros.conversions import camera_model_to_camera_info, image_fields, image_to_numpy
-from stereorig.ros.debayer import BAYER, to_colour
+from stereorig.ros.debayer import BAYER, to_color
 from stereorig.ros.rectify import GRAY_SOURCES, RECTIFIABLE, CameraInfoRectifier, to_gray
 from stereorig.ros.sync import ExactTimeSynchronizer
 
@@ -111,7 +111,7 @@ class UndistortNode:
         rect = None
         if self._pub_rect.get_num_connections() > 0:
             if encoding in BAYER:  # remapping the mosaic itself would blend neighbouring colours into each other
-                bgr = np.ascontiguousarray(to_colour(raw, encoding)[..., ::-1])
+                bgr = np.ascontiguousarray(to_color(raw, encoding)[..., ::-1])
                 self._pub_rect.publish(pixel_image(self._rectifier.rectify(bgr), "bgr8", image_msg.header))
             else:
                 rect = self._rectifier.rectify(raw)

@@ -11,17 +11,11 @@
 
 #include "core/eigen_decompositions.h"
 #include "stereorig/core/error.h"
+#include "stereorig/core/statistics.h"
 #include "stereorig/depth/depth_calibration.h"
 
 namespace stereorig {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
 
 struct Solved {
   DepthCorrection correction;

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "depth/structured_light/parallel_rows.h"
+#include "stereorig/core/parallel.h"
 
 namespace stereorig::speckle_detail {
 namespace {

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "parallel_rows.h"
 #include "stereorig/core/error.h"
+#include "stereorig/core/parallel.h"
 
 namespace stereorig {
 namespace {
@@ -128,7 +128,7 @@ cv::Mat RenderDepth(const Scene& scene, const CameraModel& camera, const Rigid3d
   cv::Mat depth(camera.height(), camera.width(), CV_32FC1);
   const Eigen::Vector3d origin = cam_from_world.InverseOrigin();
   const Eigen::Matrix3d world_from_cam = cam_from_world.R.transpose();
-  speckle_detail::ParallelRows(depth.rows, 0, [&](int y0, int y1) {
+  ParallelRows(depth.rows, 0, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       float* row = depth.ptr<float>(y);
       for (int x = 0; x < depth.cols; ++x) {

@@ -5,8 +5,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "counter_rng.h"
-#include "parallel_rows.h"
 #include "stereorig/core/error.h"
+#include "stereorig/core/parallel.h"
 #include "stereorig/depth/speckle_simulator.h"
 
 namespace stereorig {
@@ -117,7 +117,7 @@ SpeckleFrame Render(const Scene& scene_ir, const SpeckleProjector& projector, co
   // For an odd s the middle sub-pixel's offset ((s - 1) / 2 + 0.5) / s - 0.5 is exactly 0: that sample is the
   // centre ray, cast once.
   const int middle = s % 2 == 1 ? (s - 1) / 2 : -1;
-  speckle_detail::ParallelRows(h, o.num_threads, [&](int y0, int y1) {
+  ParallelRows(h, o.num_threads, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       float* rad = radiance.ptr<float>(y);
       float* dep = frame.depth.ptr<float>(y);
@@ -140,7 +140,7 @@ SpeckleFrame Render(const Scene& scene_ir, const SpeckleProjector& projector, co
     cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), o.blur_sigma, o.blur_sigma, cv::BORDER_REPLICATE);
   frame.ir.create(h, w, CV_8UC1);
   const bool shot = noise && o.electrons_per_dn > 0.0, read = noise && o.read_noise > 0.0;
-  speckle_detail::ParallelRows(h, o.num_threads, [&](int y0, int y1) {
+  ParallelRows(h, o.num_threads, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       const float* rad = radiance.ptr<float>(y);
       uint8_t* out = frame.ir.ptr<uint8_t>(y);

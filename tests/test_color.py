@@ -1,4 +1,5 @@
-"""stereorig.colour against independent implementations: numpy formulas and Python's colorsys."""
+"""stereorig.color against independent implementations: numpy formulas, OpenCV's cvtColor and Python's colorsys;
+the deprecated stereorig.colour alias."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 import stereorig
-from stereorig import colour
+from stereorig import color
 
 RNG = np.random.default_rng(7)
 
@@ -46,11 +47,11 @@ def bilinear_demosaic(raw: np.ndarray, pattern: str) -> np.ndarray:
     return out
 
 
-@pytest.mark.parametrize("pattern", colour.BAYER_PATTERNS)
+@pytest.mark.parametrize("pattern", color.BAYER_PATTERNS)
 def test_demosaic_matches_textbook_bilinear(pattern: str) -> None:
     rgb = RNG.integers(0, 256, size=(40, 48, 3)).astype(np.uint8)
     raw = mosaic(rgb, pattern)
-    got = colour.demosaic(raw, pattern)
+    got = color.demosaic(raw, pattern)
     assert got.shape == (40, 48, 3) and got.dtype == np.uint8
     want = bilinear_demosaic(raw.astype(float), pattern)
     inner = (slice(2, -2), slice(2, -2))  # OpenCV replicates borders its own way
@@ -64,28 +65,27 @@ def test_demosaic_matches_textbook_bilinear(pattern: str) -> None:
             )
 
 
-@pytest.mark.parametrize("pattern", colour.BAYER_PATTERNS)
+@pytest.mark.parametrize("pattern", color.BAYER_PATTERNS)
 def test_demosaic_restores_flat_colour_exactly_in_uint16_too(pattern: str) -> None:
     rgb = np.empty((16, 16, 3), dtype=np.uint16)
     rgb[:] = (41000, 9000, 1200)
-    got = colour.demosaic(mosaic(rgb, pattern), "bayer_" + pattern)
+    got = color.demosaic(mosaic(rgb, pattern), "bayer_" + pattern)
     assert got.dtype == np.uint16
     np.testing.assert_array_equal(got[2:-2, 2:-2], rgb[2:-2, 2:-2])
 
 
-def test_rgb_to_grey_is_bt601_luma() -> None:
+def test_rgb_to_gray_is_bt601_luma() -> None:
     rgb = RNG.integers(0, 256, size=(30, 20, 3)).astype(np.uint8)
     want = rgb @ np.array([0.299, 0.587, 0.114])
-    got = colour.rgb_to_grey(rgb)
+    got = color.rgb_to_gray(rgb)
     assert got.shape == (30, 20) and got.dtype == np.uint8
-    assert np.abs(got - want).max() <= 0.51  # rounded to nearest (OpenCV: 14-bit fixed-point weights)
+    assert np.abs(got - want).max() <= 0.51  # rounded to nearest (OpenCV: 15-bit fixed-point weights)
     f = (rgb / 255.0).astype(np.float32)
-    np.testing.assert_allclose(colour.rgb_to_grey(f), want / 255.0, atol=1e-5)
+    np.testing.assert_allclose(color.rgb_to_gray(f), want / 255.0, atol=1e-5)
     u16 = rgb.astype(np.uint16) * 257
-    assert np.abs(colour.rgb_to_grey(u16) - want * 257).max() <= 2.0  # 16-bit fixed-point weights
-    assert colour.rgb_to_gray is colour.rgb_to_grey
+    assert np.abs(color.rgb_to_gray(u16) - want * 257).max() <= 2.0  # 16-bit fixed-point weights
     # Non-contiguous views (a crop) are read correctly.
-    np.testing.assert_array_equal(colour.rgb_to_grey(rgb[5:25, 3:17]), got[5:25, 3:17])
+    np.testing.assert_array_equal(color.rgb_to_gray(rgb[5:25, 3:17]), got[5:25, 3:17])
 
 
 def test_rgb_to_hsv_matches_colorsys() -> None:
@@ -100,7 +100,7 @@ def test_rgb_to_hsv_matches_colorsys() -> None:
         (255, 255, 255),
         (255, 0, 1),
     ]  # primaries, grey (H = 0 by convention), black, white, a hue just below 360
-    hsv = colour.rgb_to_hsv(rgb)
+    hsv = color.rgb_to_hsv(rgb)
     assert hsv.shape == rgb.shape and hsv.dtype == np.float32
     want = np.array([[colorsys.rgb_to_hsv(*(px / 255.0)) for px in row] for row in rgb])
     want[..., 0] *= 360.0
@@ -112,28 +112,53 @@ def test_rgb_to_hsv_matches_colorsys() -> None:
     np.testing.assert_allclose(hsv[0, :4, 0], [0, 120, 240, 60], atol=1e-3)
     assert hsv[0, 4, 1] == 0 and hsv[0, 4, 0] == 0
     assert 359 < hsv[0, 7, 0] < 360
-    np.testing.assert_allclose(colour.rgb_to_hsv(rgb.astype(np.float64) / 255), hsv, atol=1e-4)
-    np.testing.assert_allclose(colour.rgb_to_hsv(rgb.astype(np.uint16) * 257), hsv, atol=1e-4)
+    np.testing.assert_allclose(color.rgb_to_hsv(rgb.astype(np.float64) / 255), hsv, atol=1e-4)
+    np.testing.assert_allclose(color.rgb_to_hsv(rgb.astype(np.uint16) * 257), hsv, atol=1e-4)
 
 
-def test_bad_input_raises_value_error() -> None:
+def test_bad_input_raises_typed_errors() -> None:
     rgb = np.zeros((4, 4, 3), np.uint8)
     with pytest.raises(ValueError, match="pattern"):
-        colour.demosaic(np.zeros((4, 4), np.uint8), "rgbg")
+        color.demosaic(np.zeros((4, 4), np.uint8), "rgbg")
     with pytest.raises(ValueError, match="raw"):
-        colour.demosaic(rgb, "rggb")
-    with pytest.raises(ValueError, match="raw"):
-        colour.demosaic(np.zeros((4, 4), np.float32), "rggb")
+        color.demosaic(rgb, "rggb")
+    with pytest.raises(TypeError, match="raw"):  # a wrong dtype is a TypeError, as for every image argument
+        color.demosaic(np.zeros((4, 4), np.float32), "rggb")
     with pytest.raises(ValueError, match="2x2"):
-        colour.demosaic(np.zeros((1, 4), np.uint8), "rggb")
+        color.demosaic(np.zeros((1, 4), np.uint8), "rggb")
     with pytest.raises(ValueError, match="rgb"):
-        colour.rgb_to_grey(np.zeros((4, 4), np.uint8))
+        color.rgb_to_gray(np.zeros((4, 4), np.uint8))
     with pytest.raises(ValueError, match="rgb"):
-        colour.rgb_to_hsv(np.zeros((4, 4, 4), np.uint8))
-    with pytest.raises(ValueError, match="dtype"):
-        colour.rgb_to_hsv(np.zeros((4, 4, 3), np.int64))
+        color.rgb_to_hsv(np.zeros((4, 4, 4), np.uint8))
+    with pytest.raises(TypeError, match="dtype"):
+        color.rgb_to_hsv(np.zeros((4, 4, 3), np.int64))
     with pytest.raises(ValueError, match=r"\[0, 1\]"):
-        colour.rgb_to_hsv(np.full((2, 2, 3), 2.0))
+        color.rgb_to_hsv(np.full((2, 2, 3), 2.0))
     with pytest.raises(ValueError, match=r"\[0, 1\]"):
-        colour.rgb_to_hsv(np.full((2, 2, 3), np.nan, np.float32))
-    assert stereorig.colour is colour
+        color.rgb_to_hsv(np.full((2, 2, 3), np.nan, np.float32))
+    assert stereorig.color is color
+
+
+def test_one_gray_arithmetic_opencvs_fixed_point() -> None:
+    # OpenCV 4's RGB2GRAY for 8-bit: 15-bit fixed-point BT.601 weights, rounded (written out here independently).
+    rgb = RNG.integers(0, 256, size=(37, 53, 3)).astype(np.uint8)
+    c = rgb.astype(np.uint32)
+    want = ((c[..., 0] * 9798 + c[..., 1] * 19235 + c[..., 2] * 3735 + (1 << 14)) >> 15).astype(np.uint8)
+    np.testing.assert_array_equal(color.rgb_to_gray(rgb), want)
+    np.testing.assert_array_equal(color.bgr_to_gray(rgb[..., ::-1]), want)
+    # The matcher grays color input with the same arithmetic: matching RGB equals matching its gray.
+    left = RNG.integers(0, 256, size=(48, 96, 3)).astype(np.uint8)
+    right = np.roll(left, -4, axis=1)
+    sgm = stereorig.StereoSGM(num_disparities=16)
+    a = sgm.compute(left, right)
+    b = sgm.compute(color.rgb_to_gray(left), color.rgb_to_gray(right))
+    np.testing.assert_array_equal(a, b)
+
+
+def test_the_old_names_warn_and_give_the_same_results() -> None:
+    rgb = RNG.integers(0, 256, size=(8, 8, 3)).astype(np.uint8)
+    with pytest.warns(DeprecationWarning, match="stereorig.color.rgb_to_gray"):
+        old = stereorig.colour.rgb_to_grey
+    np.testing.assert_array_equal(old(rgb), color.rgb_to_gray(rgb))
+    with pytest.warns(DeprecationWarning, match="stereorig.color.demosaic"):
+        assert stereorig.colour.demosaic is color.demosaic
