@@ -13,7 +13,8 @@ export CCACHE_BASEDIR ?= $(CURDIR)
 
 .PHONY: deps deps-core venv venv-core lint format build build-core build-bench test test-cpp test-python \
   test-examples test-stubs build-asan test-asan test-hardware test-v4l2 test-ros test-v4l2-and-ros \
-  run-v4l2 run-ros fuzz demo bench clean
+  run-v4l2 run-ros run-asan run-cpp run-python run-examples run-stubs run-v4l2-and-ros release-suites \
+  suites-beside-asan-build fuzz demo bench clean
 
 # Debian packages: `deps-core` is what the library and the demo need, `deps` adds what the test suites use
 # (GoogleTest, qemu for the V4L2 VM, ROS 1). scripts/install-deps.sh lists both sets.
@@ -66,19 +67,41 @@ format: venv
 	$(VENV)/bin/ruff check -q --fix $(PY_PATHS)
 	$(VENV)/bin/ruff format -q $(PY_PATHS)
 
-test: lint build test-cpp test-python test-examples test-stubs test-asan test-v4l2-and-ros
+# After the build, the release suites (ctest, pytest, the C++ examples, the stubs) run one after the other while
+# the sanitizer build compiles beside them: pytest keeps about 1.4 of the 2 cores busy and ctest ends in a tail, and
+# the compiler takes what they leave. Each branch's output is printed whole when it ends (--output-sync). The
+# run-* targets are the suites' recipes without the build prerequisite, which a sub-make would otherwise remake.
+test: lint build
+	@$(MAKE) --no-print-directory suites-beside-asan-build
+	@$(MAKE) --no-print-directory run-asan
+	@$(MAKE) --no-print-directory run-v4l2-and-ros
 	@echo "make test: all suites passed"
 
+suites-beside-asan-build:
+	@$(MAKE) --no-print-directory -j2 --output-sync=recurse release-suites build-asan
+
+release-suites:
+	@$(MAKE) --no-print-directory -j1 run-cpp run-python run-examples run-stubs
+
 test-cpp: build
+	@$(MAKE) --no-print-directory run-cpp
+
+run-cpp:
 	$(VENV)/bin/ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
 # Two workers (pytest-xdist): the suite keeps about 1.4 of the 2 cores busy when run alone. loadgroup: the cases
 # of one hostile-input table (tests/hostile, xdist_group) go to one worker, which runs the table's child once.
 test-python: build
+	@$(MAKE) --no-print-directory run-python
+
+run-python:
 	cd tests && ../$(VPY) -m pytest -q -n $(JOBS) --dist loadgroup
 
 # A C++ app built against the installed package (find_package(stereorig CONFIG)), then run.
 test-examples: build
+	@$(MAKE) --no-print-directory run-examples
+
+run-examples:
 	$(VPY) scripts/build_cpp_example.py
 
 # V4L2 against a real kernel driver: Debian's kernel with vivid under qemu (TCG), the host root shared
@@ -97,6 +120,9 @@ test-ros: build
 # take the VM's time instead of the sum (measured: 77 s and 49 s alone). Each suite's output is printed whole
 # when it ends (--output-sync); either failing fails the target.
 test-v4l2-and-ros: build
+	@$(MAKE) --no-print-directory run-v4l2-and-ros
+
+run-v4l2-and-ros:
 	@$(MAKE) --no-print-directory -j2 --output-sync=target run-v4l2 run-ros
 
 # The suites' recipes without the build prerequisite (the test-* targets above build first).
@@ -111,6 +137,9 @@ test-hardware: build
 	cd tests && ../$(VPY) -m pytest -q hardware
 
 test-stubs: build
+	@$(MAKE) --no-print-directory run-stubs
+
+run-stubs:
 	$(VPY) scripts/check_stubs.py
 
 # The parsers of outside files under a long hypothesis run (make test runs 150 cases per parser of the same
@@ -131,6 +160,9 @@ build-asan: deps venv
 	$(VENV)/bin/cmake --build build/asan -j $(JOBS)
 
 test-asan: build-asan
+	@$(MAKE) --no-print-directory run-asan
+
+run-asan:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  $(VENV)/bin/ctest --test-dir build/asan --output-on-failure -j $(JOBS)
 

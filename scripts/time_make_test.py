@@ -29,13 +29,9 @@ TEST_STAGES = [
     ("venv", ".venv/.stamp", ["deps"]),
     ("lint", "lint", ["venv"]),
     ("wheel build", "build", ["venv"]),
-    ("ctest", "test-cpp", ["build"]),
-    ("pytest", "test-python", ["build"]),
-    ("C++ examples", "test-examples", ["build"]),
-    ("stubs + mypy", "test-stubs", ["build"]),
-    ("ASan build", "build-asan", ["deps", "venv"]),
-    ("ASan ctest", "test-asan", ["build-asan"]),
-    ("V4L2 VM + ROS (side by side)", "test-v4l2-and-ros", ["build"]),
+    ("ctest, pytest, C++ examples, stubs, beside the ASan build", "suites-beside-asan-build", []),
+    ("ASan ctest", "run-asan", []),
+    ("V4L2 VM + ROS (side by side)", "run-v4l2-and-ros", []),
 ]
 DEMO_STAGES = [
     ("apt (make deps-core)", "deps-core", []),
