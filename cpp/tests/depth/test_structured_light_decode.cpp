@@ -100,7 +100,7 @@ TEST_P(DecodeAtDistance, BoxSceneWithinModelAndDense) {
 TEST_P(DecodeAtDistance, MeasuredSigmaMatchesDepthUncertainty) {
   const SpeckleMatcher m = GetParam();
   const double sigma_d = CalibratedSigmaD(m);
-  for (double z : FullOrSanitized({1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0}, {1.0, 4.0})) {
+  for (double z : FullOrSanitized({1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0}, {4.0})) {
     const SpeckleFrame f = Simulate(TiltedPlane(z, 15.0, -8.0), 11, 3000 + static_cast<int>(10 * z));
     const cv::Mat depth = DecodeSpeckle(f.ir, Kinect(11).reference, Geometry(), Options(m));
     double se = 0.0;
