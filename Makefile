@@ -14,7 +14,7 @@ export CCACHE_BASEDIR ?= $(CURDIR)
 .PHONY: deps deps-core venv venv-core lint format build build-core build-bench test test-cpp test-python \
   test-examples test-stubs build-asan test-asan test-hardware test-v4l2 test-ros test-v4l2-and-ros \
   run-v4l2 run-ros run-asan run-cpp run-python run-examples run-stubs run-v4l2-and-ros release-suites \
-  suites-beside-asan-build asan-v4l2-and-ros fuzz demo bench clean
+  suites-beside-asan-build fuzz demo bench clean
 
 # Debian packages: `deps-core` is what the library and the demo need, `deps` adds what the test suites use
 # (GoogleTest, qemu for the V4L2 VM, ROS 1). scripts/install-deps.sh lists both sets.
@@ -71,15 +71,13 @@ format: venv
 # the sanitizer build compiles beside them: pytest keeps about 1.4 of the 2 cores busy and ctest ends in a tail, and
 # the compiler takes what they leave. Each branch's output is printed whole when it ends (--output-sync). The
 # run-* targets are the suites' recipes without the build prerequisite, which a sub-make would otherwise remake.
+# The V4L2 VM streams at the camera's rate and counts dropped frames: it runs beside the ROS suite only, never
+# beside the sanitizer ctest (measured: with the three together the VM drops frames and its tests fail).
 test: lint build
 	@$(MAKE) --no-print-directory suites-beside-asan-build
-	@$(MAKE) --no-print-directory asan-v4l2-and-ros
+	@$(MAKE) --no-print-directory run-asan
+	@$(MAKE) --no-print-directory run-v4l2-and-ros
 	@echo "make test: all suites passed"
-
-# The sanitizer ctest beside the VM (one qemu thread) and the ROS suite (a little more than one core): the three
-# together fill the two cores that the VM alone leaves half idle.
-asan-v4l2-and-ros:
-	@$(MAKE) --no-print-directory -j3 --output-sync=target run-asan run-v4l2 run-ros
 
 suites-beside-asan-build:
 	@$(MAKE) --no-print-directory -j2 --output-sync=recurse release-suites build-asan

@@ -30,7 +30,8 @@ TEST_STAGES = [
     ("lint", "lint", ["venv"]),
     ("wheel build", "build", ["venv"]),
     ("ctest, pytest, C++ examples, stubs, beside the ASan build", "suites-beside-asan-build", []),
-    ("ASan ctest, V4L2 VM, ROS (side by side)", "asan-v4l2-and-ros", []),
+    ("ASan ctest", "run-asan", []),
+    ("V4L2 VM + ROS (side by side)", "run-v4l2-and-ros", []),
 ]
 DEMO_STAGES = [
     ("apt (make deps-core)", "deps-core", []),
