@@ -38,6 +38,23 @@ RobustLoss ParseLoss(const std::string& name) {
 
 }  // namespace
 
+namespace {
+
+// The options that choose which parameters are estimated: shared by calibrate_camera and check_calibrate_options.
+CalibrateOptions ParameterOptions(const std::string& model, bool fix_principal_point, bool fix_aspect_ratio,
+                                  bool zero_tangent_dist, int num_radial, const std::vector<std::string>& fixed) {
+  CalibrateOptions o;
+  o.model = ParseModelName(model);
+  o.fix_principal_point = fix_principal_point;
+  o.fix_aspect_ratio = fix_aspect_ratio;
+  o.zero_tangent_dist = zero_tangent_dist;
+  o.num_radial = num_radial;
+  o.fixed = fixed;
+  return o;
+}
+
+}  // namespace
+
 void init_calib(py::module_& m) {
   py::class_<CameraCalibrationResult>(
       m, "CameraCalibrationResult", "Raw result of stereorig._core.calibrate_camera; use stereorig.CameraCalibration.")
@@ -112,13 +129,8 @@ void init_calib(py::module_& m) {
         const auto X = AsViews<3>(object_points, "object_points");
         const auto uv = AsViews<2>(image_points, "image_points");
         const cv::Size size = AsSize(image_size, "image_size");
-        CalibrateOptions o;
-        o.model = ParseModelName(model);
-        o.fix_principal_point = fix_principal_point;
-        o.fix_aspect_ratio = fix_aspect_ratio;
-        o.zero_tangent_dist = zero_tangent_dist;
-        o.num_radial = num_radial;
-        o.fixed = fixed;
+        CalibrateOptions o =
+            ParameterOptions(model, fix_principal_point, fix_aspect_ratio, zero_tangent_dist, num_radial, fixed);
         o.initial = std::move(initial);
         o.loss = ParseLoss(loss);
         o.loss_scale = loss_scale;
@@ -138,14 +150,8 @@ void init_calib(py::module_& m) {
       "check_calibrate_options",
       [](const std::string& model, bool fix_principal_point, bool fix_aspect_ratio, bool zero_tangent_dist,
          int num_radial, const std::vector<std::string>& fixed) {
-        CalibrateOptions o;
-        o.model = ParseModelName(model);
-        o.fix_principal_point = fix_principal_point;
-        o.fix_aspect_ratio = fix_aspect_ratio;
-        o.zero_tangent_dist = zero_tangent_dist;
-        o.num_radial = num_radial;
-        o.fixed = fixed;
-        CheckCalibrateOptions(o);
+        CheckCalibrateOptions(
+            ParameterOptions(model, fix_principal_point, fix_aspect_ratio, zero_tangent_dist, num_radial, fixed));
       },
       py::arg("model") = "plumb_bob", py::arg("fix_principal_point") = false, py::arg("fix_aspect_ratio") = false,
       py::arg("zero_tangent_dist") = false, py::arg("num_radial") = -1, py::arg("fixed") = std::vector<std::string>{},
